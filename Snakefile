@@ -1,0 +1,20 @@
+# hpm-repro: the HPM paper's experiments, end to end. `snakemake -j2 all` runs the paper's
+# protocol (config.yaml); `--configfile workflow/presets/<preset>.yaml` overlays a preset.
+import os
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+# The defaults sit beside this file, wherever --directory points the outputs.
+configfile: os.path.join(workflow.basedir, "config.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/collect.smk"
+
+
+rule all:
+    input:
+        collected_data(),

@@ -1,0 +1,3 @@
+"""hpm-repro: a reproduction of Hierarchical Prototypes for unsupervised dynamics generalization (HPM)."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,53 @@
+"""Config validation: one clear error naming the offending key, before any job runs.
+
+The schema (workflow/schemas/config.schema.yaml) is the single statement of what a config
+may hold; this module only applies it and words the first violation as
+``config key 'settings.factors.test': [] should be non-empty``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import jsonschema
+import yaml
+
+DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    pass
+
+
+def _key(path) -> str:
+    return ".".join(str(part) for part in path) or "(top level)"
+
+
+def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT_SCHEMA) -> None:
+    with open(schema_path) as handle:
+        schema = yaml.safe_load(handle)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(dict(config)), key=lambda e: (list(e.absolute_path), e.message))
+    if errors:
+        error = jsonschema.exceptions.best_match(errors)
+        more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
+        raise ConfigError(f"invalid config: config key '{_key(error.absolute_path)}': {error.message}{more}")
+
+
+def load_config(*paths: str | Path) -> dict[str, Any]:
+    """config.yaml and overlays deep-merged in order (as snakemake --configfile does), validated."""
+    merged: dict[str, Any] = {}
+    for path in paths:
+        with open(path) as handle:
+            _deep_merge(merged, yaml.safe_load(handle) or {})
+    validate_config(merged)
+    return merged
+
+
+def _deep_merge(into: dict, overlay: Mapping) -> None:
+    for key, value in overlay.items():
+        if isinstance(value, Mapping) and isinstance(into.get(key), dict):
+            _deep_merge(into[key], value)
+        else:
+            into[key] = value

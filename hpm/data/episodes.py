@@ -1,0 +1,132 @@
+"""Episode storage: transitions of whole episodes in one setting, as one .npz file.
+
+Fields (T transitions in all):
+    observations, actions, rewards, next_observations   (T, obs_dim) / (T, act_dim) / (T,)
+    episode    (T,) episode index within the file
+    timestep   (T,) step within the episode
+    setting_names, setting_factors   the setting, as parallel arrays
+    env, split, setting_id, seed     where the data came from
+"""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hpm import envs
+from hpm.io import atomic_path
+from hpm.seeding import derive_seed
+from hpm.settings import setting_id
+
+ARRAY_FIELDS = ("observations", "actions", "rewards", "next_observations", "episode", "timestep")
+
+
+class DataFileError(ValueError):
+    """A data file that is missing, unreadable, or inconsistent."""
+
+
+@dataclass(frozen=True)
+class Episodes:
+    env: str
+    split: str
+    setting: dict[str, float]
+    seed: int
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    next_observations: np.ndarray
+    episode: np.ndarray
+    timestep: np.ndarray
+
+    @property
+    def num_episodes(self) -> int:
+        return int(np.unique(self.episode).size)
+
+    def save(self, path: str | Path) -> None:
+        with atomic_path(path) as tmp:
+            np.savez_compressed(
+                tmp,
+                env=np.array(self.env),
+                split=np.array(self.split),
+                setting_id=np.array(setting_id(self.setting)),
+                setting_names=np.array(list(self.setting)),
+                setting_factors=np.array(list(self.setting.values()), dtype=np.float64),
+                seed=np.array(self.seed, dtype=np.int64),
+                **{name: getattr(self, name) for name in ARRAY_FIELDS},
+            )
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Episodes":
+        path = Path(path)
+        if not path.is_file():
+            raise DataFileError(f"data file {path} does not exist")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                fields = {name: data[name] for name in data.files}
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
+            raise DataFileError(f"data file {path} is unreadable ({error}); delete it and rerun its collect job") from error
+        required = ARRAY_FIELDS + ("env", "split", "setting_names", "setting_factors", "seed")
+        missing = [name for name in required if name not in fields]
+        if missing:
+            raise DataFileError(f"data file {path} lacks the field(s) {', '.join(missing)}")
+        n = len(fields["observations"])
+        for name in ARRAY_FIELDS:
+            if len(fields[name]) != n:
+                raise DataFileError(f"data file {path}: {name} has {len(fields[name])} rows, observations {n}")
+        for name in ("observations", "actions", "rewards", "next_observations"):
+            if not np.isfinite(fields[name]).all():
+                raise DataFileError(f"data file {path}: {name} holds non-finite values")
+        return cls(
+            env=str(fields["env"]),
+            split=str(fields["split"]),
+            setting=dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]))),
+            seed=int(fields["seed"]),
+            **{name: fields[name] for name in ARRAY_FIELDS},
+        )
+
+
+def collect_random_episodes(
+    env_name: str,
+    split: str,
+    setting: dict[str, float],
+    num_episodes: int,
+    episode_length: int,
+    base_seed: int,
+) -> Episodes:
+    """Uniform random-action episodes in one setting, seeded from (base_seed, env, split, setting)."""
+    if num_episodes <= 0:
+        raise ValueError(f"num_episodes must be > 0, got {num_episodes}")
+    seed = derive_seed(base_seed, "collect", env_name, split, setting_id(setting))
+    rng = np.random.default_rng(seed)
+    env = envs.make(env_name, setting, episode_length=episode_length)
+    act_dim = env.action_space.shape[0]
+    columns: dict[str, list[np.ndarray]] = {name: [] for name in ARRAY_FIELDS}
+    for index in range(num_episodes):
+        obs, _ = env.reset(seed=int(rng.integers(2**31)))
+        actions = rng.uniform(-1.0, 1.0, size=(episode_length, act_dim))
+        observations, rewards, next_observations = [], [], []
+        for action in actions:
+            next_obs, reward, _, truncated, _ = env.step(action)
+            observations.append(obs)
+            rewards.append(reward)
+            next_observations.append(next_obs)
+            obs = next_obs
+        if not truncated:
+            raise RuntimeError(f"{env_name}: episode did not end after {episode_length} steps")
+        columns["observations"].append(np.array(observations))
+        columns["actions"].append(actions)
+        columns["rewards"].append(np.array(rewards))
+        columns["next_observations"].append(np.array(next_observations))
+        columns["episode"].append(np.full(episode_length, index, dtype=np.int64))
+        columns["timestep"].append(np.arange(episode_length, dtype=np.int64))
+    env.close()
+    return Episodes(
+        env=env_name,
+        split=split,
+        setting=env.setting,
+        seed=seed,
+        **{name: np.concatenate(parts) for name, parts in columns.items()},
+    )

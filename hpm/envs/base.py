@@ -1,0 +1,131 @@
+"""The perturbed-dynamics environment: one gymnasium env in one fixed setting.
+
+Every environment here wraps an unwrapped gymnasium env, so that:
+- actions are normalised to [-1, 1] (clipped, then mapped onto the control range);
+- episodes never terminate early and end after ``episode_length`` steps;
+- the setting's factors scale the *original* model parameters, so they never compound;
+- observations make the reward an exact function of (obs, action, next_obs), which
+  each subclass states as ``reward`` in torch (the planner's known reward).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar, Mapping
+
+import gymnasium
+import numpy as np
+import torch
+from gymnasium import spaces
+
+
+class SettingError(ValueError):
+    """A setting that names unknown parameters, misses one, or has a factor that is not > 0."""
+
+
+class PerturbedEnv(gymnasium.Env):
+    name: ClassVar[str]
+    parameters: ClassVar[tuple[str, ...]]
+    default_episode_length: ClassVar[int]
+    extra_observation_dims: ClassVar[int] = 0  # entries _observe adds to the base observation
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        setting: Mapping[str, float],
+        seed: int | None = None,
+        episode_length: int | None = None,
+    ):
+        self.setting = self.check_setting(setting)
+        self.episode_length = int(episode_length or self.default_episode_length)
+        if self.episode_length <= 0:
+            raise ValueError(f"episode_length must be > 0, got {episode_length}")
+        self.base = self._make_base()
+        self._original = self._read_parameters()
+        self._write_parameters(self.setting)
+        low, high = self._control_range()
+        center = (high + low) / 2.0
+        self._action_center = center if np.any(center) else None  # skipped when symmetric
+        self._action_scale = (high - low) / 2.0
+        self.action_space = spaces.Box(-1.0, 1.0, shape=low.shape, dtype=np.float32)
+        obs_dim = self.base.observation_space.shape[0] + self.extra_observation_dims
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64)
+        self._seed = seed
+        self._steps = 0
+
+    # ----------------------------------------------------------------- settings
+    @classmethod
+    def check_setting(cls, setting: Mapping[str, float]) -> dict[str, float]:
+        """The setting as floats in this env's parameter order, or a SettingError naming the fault."""
+        if not isinstance(setting, Mapping):
+            raise SettingError(f"{cls.name}: a setting maps parameter names to factors, got {setting!r}")
+        unknown = [k for k in setting if k not in cls.parameters]
+        if unknown:
+            raise SettingError(
+                f"{cls.name}: unknown parameter {unknown[0]!r} in setting {dict(setting)}; "
+                f"its parameters are {', '.join(cls.parameters)}"
+            )
+        missing = [k for k in cls.parameters if k not in setting]
+        if missing:
+            raise SettingError(f"{cls.name}: setting {dict(setting)} is missing parameter {missing[0]!r}")
+        checked = {}
+        for name in cls.parameters:
+            factor = setting[name]
+            if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor <= 0:
+                raise SettingError(f"{cls.name}: factor for {name!r} must be a number > 0, got {factor!r}")
+            checked[name] = float(factor)
+        return checked
+
+    def set_setting(self, setting: Mapping[str, float]) -> None:
+        """Change the dynamics; takes effect from the next reset. Scales from the original values."""
+        self.setting = self.check_setting(setting)
+        self._write_parameters(self.setting)
+
+    # ------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is None and self._seed is not None:
+            seed, self._seed = self._seed, None  # the constructor's seed seeds the first reset
+        super().reset(seed=seed)
+        base_obs = self._reset_base(seed)
+        self._steps = 0
+        return self._observe(base_obs, 0.0), {"setting": dict(self.setting)}
+
+    def step(self, action):
+        # The hot path of every rollout: plain ufuncs, no per-step allocation beyond numpy's own.
+        control = self._action_scale * np.minimum(np.maximum(np.asarray(action, dtype=np.float64), -1.0), 1.0)
+        if self._action_center is not None:
+            control += self._action_center
+        base_obs, reward, _, _, info = self.base.step(control)
+        self._steps += 1
+        obs = self._observe(base_obs, info.get("x_velocity", 0.0))
+        return obs, float(reward), False, self._steps >= self.episode_length, info
+
+    # ----------------------------------------------------------- per-env hooks
+    def _make_base(self) -> gymnasium.Env:
+        raise NotImplementedError
+
+    def _control_range(self) -> tuple[np.ndarray, np.ndarray]:
+        space = self.base.action_space
+        return space.low.astype(np.float64), space.high.astype(np.float64)
+
+    def _reset_base(self, seed: int | None) -> np.ndarray:
+        """Reset the base env; return its observation."""
+        return self.base.reset(seed=seed)[0]
+
+    def _read_parameters(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _write_parameters(self, setting: dict[str, float]) -> None:
+        raise NotImplementedError
+
+    def _observe(self, base_obs: np.ndarray, x_velocity: float) -> np.ndarray:
+        """Our observation from the base env's and the forward velocity of the last step."""
+        raise NotImplementedError
+
+    def model_parameters(self) -> dict[str, np.ndarray]:
+        """The physical parameters the simulator now holds (for checks and logs)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError

@@ -1,0 +1,53 @@
+"""Pendulum-v1 with scaled mass and length, starting from the hanging position."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium
+import numpy as np
+import torch
+
+from hpm.envs.base import PerturbedEnv
+
+
+class PendulumEnv(PerturbedEnv):
+    name = "pendulum"
+    parameters = ("mass", "length")
+    default_episode_length = 200
+    max_torque = 2.0
+
+    def _make_base(self):
+        return gymnasium.make("Pendulum-v1").unwrapped
+
+    def _reset_base(self, seed):
+        base_obs = self.base.reset(seed=seed)[0]
+        # Hanging start, as in the baselines (a swing-up task), not Pendulum-v1's uniform angle.
+        rng = self.base.np_random
+        self.base.state = np.array(
+            [rng.uniform(7 * math.pi / 8, 9 * math.pi / 8), rng.uniform(-0.2, 0.2)], dtype=np.float64
+        )
+        return base_obs
+
+    def _read_parameters(self):
+        return {"m": float(self.base.m), "l": float(self.base.l)}
+
+    def _write_parameters(self, setting):
+        # Pendulum-v1's step reads the plain attributes m and l.
+        self.base.m = self._original["m"] * setting["mass"]
+        self.base.l = self._original["l"] * setting["length"]
+
+    def _observe(self, base_obs, x_velocity):
+        # From the float64 state, not Pendulum-v1's float32 observation, so the reward is exact.
+        theta, theta_dot = self.base.state
+        return np.array([math.cos(theta), math.sin(theta), theta_dot], dtype=np.float64)
+
+    def model_parameters(self):
+        return {"mass": np.array([self.base.m]), "length": np.array([self.base.l])}
+
+    @staticmethod
+    def reward(obs, action, next_obs):
+        # Pendulum-v1's cost is on the state before the step and the clipped torque.
+        theta = torch.atan2(obs[..., 1], obs[..., 0])
+        torque = PendulumEnv.max_torque * action[..., 0].clamp(-1.0, 1.0)
+        return -(theta**2 + 0.1 * obs[..., 2] ** 2 + 0.001 * torque**2)

@@ -1,0 +1,65 @@
+"""The config schema: the defaults and presets pass; each kind of bad input names its key."""
+
+import copy
+
+import pytest
+import yaml
+
+from hpm.config import ConfigError, load_config, validate_config
+
+
+@pytest.fixture
+def config(repo):
+    return load_config(repo / "config.yaml")
+
+
+@pytest.mark.parametrize("preset", ["smoke", "quick"])
+def test_presets_validate(repo, preset):
+    merged = load_config(repo / "config.yaml", repo / "workflow" / "presets" / f"{preset}.yaml")
+    assert merged["episode_length"]["hopper"] > 0
+
+
+def test_paper_protocol_in_defaults(config):
+    assert config["envs"] == ["pendulum", "halfcheetah", "swimmer", "ant", "slim_humanoid", "hopper"]
+    assert config["settings"]["factors"]["train"] == pytest.approx([0.75 + 0.05 * i for i in range(11)])
+    assert config["settings"]["factors"]["test"] == [0.2, 0.4, 0.5, 0.7, 1.3, 1.5, 1.6, 1.8]
+
+
+def set_key(config, dotted, value):
+    *parents, last = dotted.split(".")
+    node = config
+    for part in parents:
+        node = node[part]
+    node[last] = value
+
+
+@pytest.mark.parametrize(
+    "key, value, named, fragment",
+    [
+        ("envs", ["pendulum", "walker"], "envs.1", "'walker' is not one of"),
+        ("envs", [], "envs", "should be non-empty"),
+        ("settings.factors.test", [], "settings.factors.test", "should be non-empty"),
+        ("settings.factors.train", [0.75, 0.0], "settings.factors.train.1", "less than or equal to the minimum"),
+        ("settings.factors.train", [0.75, -1.0], "settings.factors.train.1", "less than or equal to the minimum"),
+        ("settings.combine", "zip", "settings.combine", "'zip' is not one of"),
+        ("collect.episodes_per_setting.test", 0, "collect.episodes_per_setting.test", "less than the minimum"),
+        ("episode_length.hopper", -5, "episode_length.hopper", "less than the minimum"),
+        ("seeds", [], "seeds", "should be non-empty"),
+        ("collect.episodes", 3, "collect", "'episodes' was unexpected"),
+        ("methods", {}, "(top level)", "'methods' was unexpected"),
+    ],
+)
+def test_bad_config_names_the_key(config, key, value, named, fragment):
+    bad = copy.deepcopy(config)
+    set_key(bad, key, value)
+    with pytest.raises(ConfigError) as error:
+        validate_config(bad)
+    assert f"config key '{named}'" in str(error.value)
+    assert fragment in str(error.value)
+
+
+def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):
+    overlay = tmp_path / "typo.yaml"
+    overlay.write_text(yaml.safe_dump({"collect": {"episodes_per_settings": {"train": 1}}}))
+    with pytest.raises(ConfigError, match="config key 'collect'.*'episodes_per_settings' was unexpected"):
+        load_config(repo / "config.yaml", overlay)
