@@ -28,7 +28,47 @@ settings:
 collect:
   # Random-action episodes per setting. train: the initial data of every training run
   # (11 settings x 1 = 11 episodes, close to the baselines' 10 random episodes);
-  # test: held-out data in unseen settings for the prediction-error evaluation.
+  # heldout: fresh episodes in the training settings, never trained on; test: episodes in
+  # the unseen settings. heldout and test feed the prediction-error evaluation.
   episodes_per_setting:
     train: 1
+    heldout: 1
     test: 2
+
+# Which entries of the method table run. Variants are entries (kind + options).
+methods: [vanilla, oracle, true_dynamics]
+method_table:
+  vanilla: {kind: vanilla}              # no context
+  oracle: {kind: oracle}                # z = log of the true scale factors
+  context: {kind: context, context_dim: 10}  # encoder trained by the prediction loss alone
+  true_dynamics: {kind: true_dynamics}  # plans in the true simulator (pendulum only)
+
+model:                  # baselines.md: 4 x 200 swish, probabilistic ensemble of 5
+  hidden: 200
+  layers: 4
+  ensemble_size: 5
+  probabilistic: true
+  activation: swish
+  history_length: 10    # K: (delta s, a) pairs the context sees
+
+training:               # RIA's budget (HPM builds on RIA): 20 iterations x 50 epochs
+  iterations: 20
+  epochs: 50
+  batch_size: 256
+  learning_rate: 0.001
+  weight_decay: 0.0
+  episodes_per_iteration: 10
+
+planner:                # CEM as in all three baselines
+  horizon: 30
+  population: 200
+  elites: 50
+  iterations: 5
+  alpha: 0.1
+  init_var: 0.25
+  particles: 20         # 4 per ensemble member
+
+evaluation:
+  episodes_per_setting: 10        # MPC episodes per setting (the baselines: 10)
+  return_splits: [test, train]    # settings that get return episodes
+  prediction_horizons: [1, 5, 10, 20]

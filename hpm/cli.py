@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from hpm.settings import parse_setting_id
@@ -23,6 +24,52 @@ def _collect(args: argparse.Namespace) -> None:
     print(f"wrote {len(episodes.rewards)} transitions ({episodes.num_episodes} episodes) to {args.out}")
 
 
+def _train(args: argparse.Namespace) -> None:
+    from hpm.data.episodes import Episodes
+    from hpm.training.loop import TrainConfig, train
+
+    config = TrainConfig.from_dict(json.loads(args.spec))
+    train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads)
+
+
+def _returns(args: argparse.Namespace) -> None:
+    import torch
+
+    from hpm.evaluation.returns import evaluate_returns
+    from hpm.planning.cem import CEMConfig
+    from hpm.training.loop import load_world
+
+    torch.set_num_threads(args.threads)
+    spec = json.loads(args.spec)
+    spec["planner"] = CEMConfig(**spec["planner"])
+    world = load_world(args.model)[0] if args.model else None
+    table = evaluate_returns(world=world, **spec)
+    _write_csv(table, args.out)
+
+
+def _prediction(args: argparse.Namespace) -> None:
+    import torch
+
+    from hpm.data.episodes import Episodes
+    from hpm.evaluation.prediction import evaluate_prediction
+    from hpm.training.loop import load_world
+
+    torch.set_num_threads(args.threads)
+    world, config = load_world(args.model)
+    splits = {"train": [Episodes.load(p) for p in args.train_data], "test": [Episodes.load(p) for p in args.test_data]}
+    table = evaluate_prediction(config.env, config.method, config.seed, world, splits, args.horizons,
+                                config.history_length)
+    _write_csv(table, args.out)
+
+
+def _write_csv(table, path) -> None:
+    from hpm.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False)
+    print(f"wrote {len(table)} rows to {path}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m hpm", description=__doc__)
     stages = parser.add_subparsers(dest="stage", required=True)
@@ -35,6 +82,29 @@ def build_parser() -> argparse.ArgumentParser:
     collect.add_argument("--base-seed", type=int, required=True)
     collect.add_argument("--out", required=True)
     collect.set_defaults(run=_collect)
+
+    train = stages.add_parser("train", help="iterative model-based RL for one (env, method, seed)")
+    train.add_argument("--spec", required=True, help="JSON of hpm.training.loop.TrainConfig")
+    train.add_argument("--data", nargs="+", required=True, help="the training split's data files")
+    train.add_argument("--run-dir", required=True)
+    train.add_argument("--threads", type=int, default=1)
+    train.set_defaults(run=_train)
+
+    returns = stages.add_parser("returns", help="MPC episodes in the evaluation settings")
+    returns.add_argument("--spec", required=True, help="JSON of evaluate_returns' arguments")
+    returns.add_argument("--model", help="trained model.pt; omit to plan in the true dynamics")
+    returns.add_argument("--out", required=True)
+    returns.add_argument("--threads", type=int, default=1)
+    returns.set_defaults(run=_returns)
+
+    prediction = stages.add_parser("prediction", help="prediction error on held-out data")
+    prediction.add_argument("--model", required=True)
+    prediction.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
+    prediction.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
+    prediction.add_argument("--horizons", nargs="+", type=int, required=True)
+    prediction.add_argument("--out", required=True)
+    prediction.add_argument("--threads", type=int, default=1)
+    prediction.set_defaults(run=_prediction)
     return parser
 
 
@@ -42,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.run(args)
-    except (ValueError, KeyError) as error:
+    except (ValueError, KeyError, RuntimeError) as error:
         print(f"hpm {args.stage}: error: {error}", file=sys.stderr)
         return 2
     return 0

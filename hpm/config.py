@@ -33,6 +33,22 @@ def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT
         error = jsonschema.exceptions.best_match(errors)
         more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
         raise ConfigError(f"invalid config: config key '{_key(error.absolute_path)}': {error.message}{more}")
+    _check_relations(config)
+
+
+def _check_relations(config: Mapping[str, Any]) -> None:
+    """What the schema cannot say: keys that must agree with each other."""
+    for i, method in enumerate(config["methods"]):
+        if method not in config["method_table"]:
+            raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
+                              f"(known: {', '.join(config['method_table'])})")
+    planner, model = config["planner"], config["model"]
+    if planner["elites"] > planner["population"]:
+        raise ConfigError(f"invalid config: config key 'planner.elites': {planner['elites']} exceeds "
+                          f"planner.population {planner['population']}")
+    if planner["particles"] % model["ensemble_size"]:
+        raise ConfigError(f"invalid config: config key 'planner.particles': {planner['particles']} is not a multiple "
+                          f"of model.ensemble_size {model['ensemble_size']}")
 
 
 def load_config(*paths: str | Path) -> dict[str, Any]:

@@ -46,3 +46,14 @@ def combine_factors(
             for combo in itertools.product(factors, repeat=len(parameters))
         ]
     raise ValueError(f"unknown combine mode {combine!r}; expected one of {COMBINE_MODES}")
+
+
+# Which factor list each data split draws its settings from: `heldout` is fresh data in the
+# training settings, never trained on (for the prediction-error evaluation).
+SPLIT_FACTORS = {"train": "train", "heldout": "train", "test": "test"}
+
+
+def settings_of(config: Mapping, parameters: Sequence[str], split: str) -> list[dict[str, float]]:
+    """The settings of an env (given its parameter names) in a split, as the config defines them."""
+    factors = config["settings"]["factors"][SPLIT_FACTORS[split]]
+    return combine_factors(parameters, factors, config["settings"]["combine"])

@@ -46,7 +46,13 @@ def set_key(config, dotted, value):
         ("episode_length.hopper", -5, "episode_length.hopper", "less than the minimum"),
         ("seeds", [], "seeds", "should be non-empty"),
         ("collect.episodes", 3, "collect", "'episodes' was unexpected"),
-        ("methods", {}, "(top level)", "'methods' was unexpected"),
+        ("extras", {}, "(top level)", "'extras' was unexpected"),
+        ("methods", ["vanilla", "vanila"], "methods.1", "'vanila' is not in method_table"),
+        ("methods", [], "methods", "should be non-empty"),
+        ("method_table.vanilla", {"kind": "hpm2"}, "method_table.vanilla.kind", "'hpm2' is not one of"),
+        ("planner.elites", 500, "planner.elites", "exceeds planner.population"),
+        ("planner.particles", 7, "planner.particles", "not a multiple of model.ensemble_size"),
+        ("training.iterations", 0, "training.iterations", "less than the minimum"),
     ],
 )
 def test_bad_config_names_the_key(config, key, value, named, fragment):

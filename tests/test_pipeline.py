@@ -5,10 +5,11 @@ import sys
 
 import pytest
 
+import pandas as pd
+
+import hpm.pipeline as pipeline
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
-from hpm.settings import combine_factors, setting_id
-import hpm.envs
 
 pytestmark = pytest.mark.pipeline
 REPO = __import__("pathlib").Path(__file__).resolve().parent.parent
@@ -27,10 +28,7 @@ def snakemake(workdir, *args, check=True):
 def expected_data_files():
     config = load_config(REPO / "config.yaml", SMOKE)
     return {
-        f"results/data/{env}/{split}/{setting_id(s)}.npz"
-        for env in config["envs"]
-        for split in ("train", "test")
-        for s in combine_factors(hpm.envs.parameters(env), config["settings"]["factors"][split], config["settings"]["combine"])
+        path for env in config["envs"] for split in pipeline.DATA_SPLITS for path in pipeline.data_files(config, env, split)
     }, config
 
 
@@ -43,12 +41,15 @@ def smoke_run(tmp_path_factory):
 
 def test_dry_run_lists_every_collect_job(tmp_path):
     expected, _ = expected_data_files()
-    assert len(expected) == 6 * 2 * 2
+    assert len(expected) == 6 * 3 * 2  # envs x (train, heldout, test) x settings
     result = snakemake(tmp_path, "--summary")
     listed = {line.split("\t")[0] for line in result.stdout.splitlines()[1:] if line.startswith("results/data/")}
     assert listed == expected
     dry = snakemake(tmp_path, "-n", "all")
-    assert f"collect       {len(expected)}" in dry.stdout
+    assert f"collect          {len(expected)}" in dry.stdout
+    # 3 learned reference methods x 6 envs train and predict; true_dynamics plans for pendulum only
+    assert "train            18" in dry.stdout and "prediction       18" in dry.stdout
+    assert "returns          19" in dry.stdout
     assert not (tmp_path / "results").exists()
 
 
@@ -65,12 +66,27 @@ def test_smoke_run_writes_valid_data(smoke_run):
     assert "Nothing to be done" in snakemake(smoke_run, "-n", "all").stdout
 
 
+def test_smoke_run_trains_and_evaluates_the_reference_methods(smoke_run):
+    _, config = expected_data_files()
+    returns = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("returns.csv"))
+    runs = set(returns.groupby(["env", "method"]).groups)
+    assert runs == {(env, m) for env in config["envs"] for m in ("vanilla", "oracle", "context")} | {("pendulum", "true_dynamics")}
+    assert (returns.groupby(["env", "method"]).size() == 4).all()  # (2 test + 2 train settings) x 1 episode
+    assert returns["return"].notna().all()
+    prediction = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("prediction.csv"))
+    assert set(prediction["method"]) == {"vanilla", "oracle", "context"}
+    assert (prediction.groupby(["env", "method"]).size() == 2 * 2 * 2).all()  # splits x settings x horizons
+    assert (prediction["mse"] >= 0).all() and set(prediction["horizon"]) == {1, 5}
+    log = pd.read_csv(smoke_run / "results/runs/halfcheetah/oracle/seed0/log.csv")
+    assert list(log["iteration"]) == [0, 1] and {"loss_prediction", "train_return", "wall_time_s"} <= set(log.columns)
+
+
 def test_single_setting_reruns_alone(smoke_run):
     target = "results/data/pendulum/test/mass1.5_length1.5.npz"
     before = Episodes.load(smoke_run / target)
     (smoke_run / target).unlink()
     dry = snakemake(smoke_run, "-n", target)
-    assert "collect        1" in dry.stdout
+    assert "collect        1" in dry.stdout and "returns" not in dry.stdout
     snakemake(smoke_run, "-j1", target)
     after = Episodes.load(smoke_run / target)
     assert (after.observations == before.observations).all()  # seeded: the same data again

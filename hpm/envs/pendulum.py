@@ -16,6 +16,8 @@ class PendulumEnv(PerturbedEnv):
     parameters = ("mass", "length")
     default_episode_length = 200
     max_torque = 2.0
+    # Pendulum-v1's constants, for the analytic dynamics below (a test checks them against the env).
+    gravity, dt, max_speed, original_mass, original_length = 10.0, 0.05, 8.0, 1.0, 1.0
 
     def _make_base(self):
         return gymnasium.make("Pendulum-v1").unwrapped
@@ -51,3 +53,19 @@ class PendulumEnv(PerturbedEnv):
         theta = torch.atan2(obs[..., 1], obs[..., 0])
         torque = PendulumEnv.max_torque * action[..., 0].clamp(-1.0, 1.0)
         return -(theta**2 + 0.1 * obs[..., 2] ** 2 + 0.001 * torque**2)
+
+    @staticmethod
+    def true_step(obs, action, factors):
+        """Pendulum-v1's step in torch, batched: the true simulator for `true_dynamics` planning.
+
+        `factors` maps "mass" and "length" to scale factors broadcastable against obs[..., 0].
+        """
+        cls = PendulumEnv
+        theta = torch.atan2(obs[..., 1], obs[..., 0])
+        mass = cls.original_mass * factors["mass"]
+        length = cls.original_length * factors["length"]
+        torque = cls.max_torque * action[..., 0].clamp(-1.0, 1.0)
+        acceleration = 3 * cls.gravity / (2 * length) * torch.sin(theta) + 3.0 / (mass * length**2) * torque
+        theta_dot = (obs[..., 2] + acceleration * cls.dt).clamp(-cls.max_speed, cls.max_speed)
+        theta = theta + theta_dot * cls.dt
+        return torch.stack([torch.cos(theta), torch.sin(theta), theta_dot], dim=-1)

@@ -1,3 +1,27 @@
-# A laptop run of the paper's main claims: pendulum and halfcheetah, the paper's settings.
+# A laptop run: pendulum and halfcheetah, the paper's 11 training and 8 test settings,
+# three seeds, with smaller training budgets and planner than the paper's (README: Presets).
 envs: [pendulum, halfcheetah]
 seeds: [0, 1, 2]
+episode_length:
+  halfcheetah: 200
+collect:
+  episodes_per_setting:
+    train: 1
+    heldout: 1
+    test: 1
+model:
+  hidden: 128
+  layers: 3
+training:
+  iterations: 5
+  epochs: 20
+  episodes_per_iteration: 4
+planner:
+  horizon: 15
+  population: 100
+  elites: 20
+  iterations: 3
+  particles: 5
+evaluation:
+  episodes_per_setting: 1
+  prediction_horizons: [1, 5, 10]

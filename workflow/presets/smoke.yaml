@@ -1,4 +1,6 @@
-# CI: every env, two settings per split, a few short episodes. Minutes for the whole pipeline.
+# CI: every env, two settings per split, short episodes, tiny models and planner.
+# Minutes for the whole pipeline on 2 cores.
+seeds: [0]
 episode_length:
   pendulum: 20
   halfcheetah: 20
@@ -13,4 +15,24 @@ settings:
 collect:
   episodes_per_setting:
     train: 2
+    heldout: 1
     test: 1
+methods: [vanilla, oracle, context, true_dynamics]
+model:
+  hidden: 32
+  layers: 2
+  ensemble_size: 2
+training:
+  iterations: 2
+  epochs: 2
+  batch_size: 32
+  episodes_per_iteration: 2
+planner:
+  horizon: 5
+  population: 20
+  elites: 5
+  iterations: 2
+  particles: 2
+evaluation:
+  episodes_per_setting: 1
+  prediction_horizons: [1, 5]

@@ -1,37 +1,37 @@
-# Config validation and the target lists every rule file shares.
+# Config validation and the target lists every rule file shares; the logic is in hpm.pipeline.
 import sys
 
 from hpm.config import validate_config
-from hpm.settings import combine_factors, setting_id
 import hpm.envs
+import hpm.pipeline as pipeline
 
 validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
 
-SPLITS = ("train", "test")
 PYTHON = sys.executable  # the interpreter running snakemake, so jobs see the same packages
+METHODS_WITH_MODEL = [m for m in config["method_table"] if pipeline.learns_model(config, m)]
 
 
 wildcard_constraints:
     env="|".join(hpm.envs.ENV_NAMES),
-    split="|".join(SPLITS),
+    split="|".join(pipeline.DATA_SPLITS),
     setting="[a-z]+[0-9.]+(_[a-z]+[0-9.]+)*",
+    method="[A-Za-z0-9_-]+",
     seed=r"\d+",
 
 
-def settings_of(env, split):
-    """The settings of one env in one split, as the config defines them."""
-    factors = config["settings"]["factors"][split]
-    return combine_factors(hpm.envs.parameters(env), factors, config["settings"]["combine"])
-
-
-def data_path(env, split, setting):
-    return f"results/data/{env}/{split}/{setting_id(setting)}.npz"
-
-
-def collected_data(envs=None, splits=SPLITS):
+def collected_data():
     return [
-        data_path(env, split, setting)
-        for env in (envs or config["envs"])
-        for split in splits
-        for setting in settings_of(env, split)
+        path
+        for env in config["envs"]
+        for split in pipeline.DATA_SPLITS
+        for path in pipeline.data_files(config, env, split)
     ]
+
+
+def evaluation_outputs():
+    outputs = []
+    for env, method, seed in pipeline.runs(config):
+        outputs.append(f"{pipeline.eval_dir(env, method, seed)}/returns.csv")
+        if pipeline.learns_model(config, method):
+            outputs.append(f"{pipeline.eval_dir(env, method, seed)}/prediction.csv")
+    return outputs

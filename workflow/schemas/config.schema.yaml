@@ -3,7 +3,7 @@ title: hpm-repro configuration
 description: config.yaml merged with any --configfile preset overlays.
 type: object
 additionalProperties: false
-required: [base_seed, seeds, envs, episode_length, settings, collect]
+required: [base_seed, seeds, envs, episode_length, settings, collect, methods, method_table, model, training, planner, evaluation]
 
 $defs:
   factor_list:
@@ -68,7 +68,76 @@ properties:
       episodes_per_setting:
         type: object
         additionalProperties: false
-        required: [train, test]
+        required: [train, heldout, test]
         properties:
           train: {$ref: "#/$defs/positive_int"}
+          heldout: {$ref: "#/$defs/positive_int"}
           test: {$ref: "#/$defs/positive_int"}
+  methods:
+    description: entries of method_table to run
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: string}
+  method_table:
+    description: method name -> kind and options; variants are entries
+    type: object
+    minProperties: 1
+    additionalProperties:
+      type: object
+      required: [kind]
+      properties:
+        kind: {enum: [vanilla, oracle, context, true_dynamics]}
+        context_dim: {$ref: "#/$defs/positive_int"}
+        encoder_hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_int"}}
+      additionalProperties: false
+  model:
+    type: object
+    additionalProperties: false
+    required: [hidden, layers, ensemble_size, probabilistic, activation, history_length]
+    properties:
+      hidden: {$ref: "#/$defs/positive_int"}
+      layers: {$ref: "#/$defs/positive_int"}
+      ensemble_size: {$ref: "#/$defs/positive_int"}
+      probabilistic: {type: boolean}
+      activation: {enum: [swish, relu, tanh]}
+      history_length: {$ref: "#/$defs/positive_int"}
+  training:
+    type: object
+    additionalProperties: false
+    required: [iterations, epochs, batch_size, learning_rate, weight_decay, episodes_per_iteration]
+    properties:
+      iterations: {$ref: "#/$defs/positive_int"}
+      epochs: {$ref: "#/$defs/positive_int"}
+      batch_size: {$ref: "#/$defs/positive_int"}
+      learning_rate: {type: number, exclusiveMinimum: 0}
+      weight_decay: {type: number, minimum: 0}
+      episodes_per_iteration: {$ref: "#/$defs/positive_int"}
+  planner:
+    type: object
+    additionalProperties: false
+    required: [horizon, population, elites, iterations, alpha, init_var, particles]
+    properties:
+      horizon: {$ref: "#/$defs/positive_int"}
+      population: {$ref: "#/$defs/positive_int"}
+      elites: {$ref: "#/$defs/positive_int"}
+      iterations: {$ref: "#/$defs/positive_int"}
+      alpha: {type: number, minimum: 0, exclusiveMaximum: 1}
+      init_var: {type: number, exclusiveMinimum: 0}
+      particles: {$ref: "#/$defs/positive_int"}
+  evaluation:
+    type: object
+    additionalProperties: false
+    required: [episodes_per_setting, return_splits, prediction_horizons]
+    properties:
+      episodes_per_setting: {$ref: "#/$defs/positive_int"}
+      return_splits:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [train, test]}
+      prediction_horizons:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/positive_int"}

@@ -1,0 +1,95 @@
+"""Planner throughput at the paper's settings, batched over N environments.
+
+    python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2]
+
+For each N: environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
+5 iterations, 20 particles over an ensemble of 5, 4 x 200 swish model, z of size 10), the
+time spent inside the model's forward passes, their achieved FLOP rate, and that rate as a
+fraction of a dense float32 matmul's rate measured in the same run. The model is untrained:
+throughput does not depend on its weights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import torch
+
+from hpm import envs
+from hpm.methods import Dims
+from hpm.models.dynamics import DynamicsConfig
+from hpm.models.world import WorldModel
+from hpm.planning.cem import CEMConfig
+from hpm.planning.mpc import MPC, model_objective_factory
+
+
+def matmul_rate(n: int = 2048, repeats: int = 10) -> float:
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    a @ b
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a @ b
+    return 2 * n**3 * repeats / (time.perf_counter() - start)
+
+
+def forward_flops(world: WorldModel, rows: int) -> float:
+    """Multiply-adds x 2 of every linear layer of the ensemble MLP, for `rows` inputs in all
+    (each row passes through one member)."""
+    total = 0
+    for module in world.dynamics.net.modules():
+        if hasattr(module, "weight") and module.weight.dim() == 3:
+            total += 2 * module.weight.shape[1] * module.weight.shape[2]
+    return total * rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--env", default="halfcheetah")
+    parser.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
+    parser.add_argument("--steps", type=int, default=2, help="env steps timed per batch size (after one warm-up)")
+    parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    cem, particles = CEMConfig(), 20
+    cls = envs.env_class(args.env)
+    env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10}, DynamicsConfig())
+    world.eval()
+    peak = matmul_rate()
+    print(f"env {args.env}, threads {args.threads}, dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
+    print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} {'overhead':>9}")
+    for n in args.batches:
+        model_time = [0.0]
+        forward = world.dynamics.predict_next
+
+        def timed(*a, **k):
+            start = time.perf_counter()
+            out = forward(*a, **k)
+            model_time[0] += time.perf_counter() - start
+            return out
+
+        world.dynamics.predict_next = timed
+        mpc = MPC(model_objective_factory(world, args.env, particles, torch.Generator().manual_seed(0)), cem, act_dim)
+        mpc.reset(list(range(n)))
+        obs = torch.as_tensor(np.stack([env.reset(seed=i)[0] for i in range(n)]), dtype=torch.float32)
+        histories = torch.zeros(n, 10, obs_dim + act_dim)
+        log_factors = torch.zeros(n, len(cls.parameters))
+        mpc.act(obs, histories, log_factors)  # warm-up
+        model_time[0] = 0.0
+        start = time.perf_counter()
+        for _ in range(args.steps):
+            mpc.act(obs, histories, log_factors)
+        elapsed = time.perf_counter() - start
+        world.dynamics.predict_next = forward
+        calls = args.steps * cem.iterations * cem.horizon
+        flops = forward_flops(world, n * cem.population * particles) * calls
+        rate = flops / model_time[0]
+        print(f"{n:>5} {n * args.steps / elapsed:>9.2f} {elapsed / args.steps:>8.2f} {model_time[0] / args.steps:>12.2f} "
+              f"{rate / 1e9:>8.1f} {rate / peak:>8.0%} {(elapsed - model_time[0]) / elapsed:>8.0%}")
+
+
+if __name__ == "__main__":
+    main()

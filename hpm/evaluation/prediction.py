@@ -1,0 +1,56 @@
+"""Prediction error of a learned model on held-out data: one-step and open-loop multi-step.
+
+From every start t of every held-out episode, the model rolls forward h steps on the
+recorded actions (ensemble mean of the members' mean predictions; z from the history at t,
+fixed over the rollout) and is compared with the recorded s_{t+h}.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import pandas as pd
+import torch
+
+from hpm.data.episodes import Episodes
+from hpm.data.transitions import TransitionSet
+from hpm.settings import setting_id
+
+
+@torch.no_grad()
+def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int], history_length: int) -> list[dict]:
+    rows = []
+    for data in files:
+        ts = TransitionSet.from_episodes([data], history_length)
+        z = world.online_context(ts.histories, ts.log_factors)
+        e = world.dynamics.ensemble_size
+        scale = world.dynamics.obs_normalizer.std
+        state = ts.observations
+        errors = {}
+        for h in range(1, max(horizons) + 1):
+            # valid starts: the h-th step after t is still in t's episode
+            index = torch.arange(len(ts)) + (h - 1)
+            valid = index < len(ts)
+            index = index.clamp(max=len(ts) - 1)
+            valid &= ts.trajectory[index] == ts.trajectory
+            actions = ts.actions[index]
+            expand = lambda x: x[None].expand(e, *x.shape)  # noqa: E731
+            state = world.dynamics.predict_next(expand(state), expand(actions), expand(z)).mean(0)
+            if h in horizons:
+                error = (state - ts.next_observations[index])[valid]
+                errors[h] = (float((error**2).mean()), float(((error / scale) ** 2).mean()), int(valid.sum()))
+        for h in horizons:
+            mse, mse_normalized, count = errors[h]
+            rows.append({"setting": setting_id(data.setting), "horizon": h, "mse": mse,
+                         "mse_normalized": mse_normalized, "starts": count})
+    return rows
+
+
+def evaluate_prediction(env_name: str, method: str, seed: int, world, splits: dict[str, Sequence[Episodes]],
+                        horizons: Sequence[int], history_length: int) -> pd.DataFrame:
+    """One row per (split, setting, horizon)."""
+    rows = []
+    for split, files in splits.items():
+        for row in prediction_errors(world, files, horizons, history_length):
+            rows.append({"env": env_name, "method": method, "seed": seed, "split": split, **row})
+    return pd.DataFrame(rows)

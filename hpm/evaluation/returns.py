@@ -1,0 +1,40 @@
+"""Test returns: MPC episodes in every test (and training) setting, all envs planned together."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+import torch
+
+from hpm import envs
+from hpm.planning.cem import CEMConfig
+from hpm.planning.mpc import MPC, model_objective_factory, run_episodes, true_objective_factory
+from hpm.seeding import derive_seed
+from hpm.settings import setting_id
+
+
+def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],
+                     episodes_per_setting: int, episode_length: int, planner: CEMConfig, history_length: int,
+                     world=None, particles: int = 20) -> pd.DataFrame:
+    """One row per episode: env, method, seed, split, setting, episode, return.
+
+    `world` is a trained WorldModel, or None to plan in the true dynamics.
+    """
+    jobs = [(split, s, k) for split, settings in splits.items() for s in settings for k in range(episodes_per_setting)]
+    settings = [s for _, s, _ in jobs]
+    rng = np.random.default_rng(derive_seed(base_seed, "returns", env_name, method, seed))
+    seeds = [int(x) for x in rng.integers(2**31, size=len(jobs))]
+    if world is None:
+        factory = true_objective_factory(env_name, settings)
+        act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
+    else:
+        factory = model_objective_factory(world, env_name, particles, torch.Generator().manual_seed(seeds[0]))
+        act_dim = world.dims.act_dim
+    episodes = run_episodes(env_name, settings, episode_length, MPC(factory, planner, act_dim), seeds, history_length)
+    return pd.DataFrame([
+        {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
+         "return": float(e.rewards.sum())}
+        for (split, s, k), e in zip(jobs, episodes)
+    ])

@@ -1,0 +1,19 @@
+"""The context encoder g(tau_{t-K:t-1}) -> z over the last K (delta s, a) pairs."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hpm.models.networks import mlp
+
+
+class ContextEncoder(nn.Module):
+    def __init__(self, history_length: int, pair_dim: int, context_dim: int, hidden=(256, 128, 64),
+                 activation_name: str = "relu"):
+        super().__init__()
+        self.net = mlp(history_length * pair_dim, list(hidden), context_dim, activation_name)
+
+    def forward(self, histories: torch.Tensor) -> torch.Tensor:
+        """(..., K, pair_dim) normalised histories -> (..., context_dim)."""
+        return self.net(histories.flatten(-2))

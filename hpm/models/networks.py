@@ -1,0 +1,56 @@
+"""Building blocks: an ensemble of MLPs evaluated as one batched matmul per layer."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+ACTIVATIONS = {"swish": nn.SiLU, "relu": nn.ReLU, "tanh": nn.Tanh}
+
+
+def activation(name: str) -> nn.Module:
+    try:
+        return ACTIVATIONS[name]()
+    except KeyError:
+        raise ValueError(f"unknown activation {name!r}; expected one of {', '.join(ACTIVATIONS)}") from None
+
+
+class EnsembleLinear(nn.Module):
+    """E independent linear layers: (E, B, in) -> (E, B, out) in one baddbmm."""
+
+    def __init__(self, ensemble_size: int, in_features: int, out_features: int):
+        super().__init__()
+        self.weight = nn.Parameter(torch.empty(ensemble_size, in_features, out_features))
+        self.bias = nn.Parameter(torch.zeros(ensemble_size, 1, out_features))
+        bound = 1.0 / math.sqrt(in_features)  # torch.nn.Linear's default init, per member
+        nn.init.uniform_(self.weight, -bound, bound)
+        nn.init.uniform_(self.bias, -bound, bound)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.baddbmm(self.bias, x, self.weight)
+
+
+class EnsembleMLP(nn.Module):
+    def __init__(self, ensemble_size: int, in_features: int, out_features: int, hidden: int, layers: int,
+                 activation_name: str):
+        super().__init__()
+        sizes = [in_features] + [hidden] * layers
+        blocks: list[nn.Module] = []
+        for a, b in zip(sizes[:-1], sizes[1:]):
+            blocks += [EnsembleLinear(ensemble_size, a, b), activation(activation_name)]
+        blocks.append(EnsembleLinear(ensemble_size, sizes[-1], out_features))
+        self.net = nn.Sequential(*blocks)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)
+
+
+def mlp(in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
+    sizes = [in_features] + list(hidden)
+    blocks: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:]):
+        blocks += [nn.Linear(a, b), activation(activation_name)]
+    blocks.append(nn.Linear(sizes[-1], out_features))
+    return nn.Sequential(*blocks)

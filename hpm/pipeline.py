@@ -1,0 +1,101 @@
+"""From the workflow config to what each stage needs: target paths and job specs.
+
+Snakemake's rule files call these; so do tests and users who drive a stage by hand.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Mapping
+
+from hpm import envs
+from hpm.methods import METHOD_KINDS
+from hpm.settings import SPLIT_FACTORS, setting_id, settings_of
+
+DATA_SPLITS = tuple(SPLIT_FACTORS)
+
+
+def env_settings(config: Mapping, env: str, split: str) -> list[dict[str, float]]:
+    return settings_of(config, envs.parameters(env), split)
+
+
+def data_path(env: str, split: str, setting: Mapping[str, float]) -> str:
+    return f"results/data/{env}/{split}/{setting_id(setting)}.npz"
+
+
+def data_files(config: Mapping, env: str, split: str) -> list[str]:
+    return [data_path(env, split, s) for s in env_settings(config, env, split)]
+
+
+def method_entry(config: Mapping, method: str) -> dict[str, Any]:
+    return dict(config["method_table"][method])
+
+
+def learns_model(config: Mapping, method: str) -> bool:
+    return METHOD_KINDS[method_entry(config, method)["kind"]].learns_model
+
+
+def method_applies(config: Mapping, env: str, method: str) -> bool:
+    """true_dynamics needs a torch simulator of the env; only pendulum has one (README: Methods)."""
+    if method_entry(config, method)["kind"] == "true_dynamics":
+        return hasattr(envs.env_class(env), "true_step")
+    return True
+
+
+def runs(config: Mapping):
+    """(env, method, seed) of every run the config asks for; true_dynamics is seed-independent but
+    still run per seed, so that its return spread is measured like the others'."""
+    for env in config["envs"]:
+        for method in config["methods"]:
+            if method_applies(config, env, method):
+                for seed in config["seeds"]:
+                    yield env, method, seed
+
+
+def run_dir(env: str, method: str, seed: int) -> str:
+    return f"results/runs/{env}/{method}/seed{seed}"
+
+
+def eval_dir(env: str, method: str, seed: int) -> str:
+    return f"results/eval/{env}/{method}/seed{seed}"
+
+
+def _model_and_planner(config: Mapping) -> dict[str, Any]:
+    model = dict(config["model"])
+    planner = dict(config["planner"])
+    return {
+        "history_length": model.pop("history_length"),
+        "dynamics": model,
+        "particles": planner.pop("particles"),
+        "planner": planner,
+    }
+
+
+def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:
+    entry = method_entry(config, method)
+    training = dict(config["training"])
+    return {
+        "env": env, "method": method, "method_kind": entry.pop("kind"), "method_options": entry,
+        "seed": int(seed), "base_seed": int(config["base_seed"]),
+        "episode_length": int(config["episode_length"][env]),
+        "train_settings": env_settings(config, env, "train"),
+        **_model_and_planner(config), **training,
+    }
+
+
+def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:
+    mp = _model_and_planner(config)
+    return {
+        "env_name": env, "method": method, "seed": int(seed), "base_seed": int(config["base_seed"]),
+        "splits": {split: env_settings(config, env, SPLIT_FACTORS[split]) for split in config["evaluation"]["return_splits"]},
+        "episodes_per_setting": int(config["evaluation"]["episodes_per_setting"]),
+        "episode_length": int(config["episode_length"][env]),
+        "planner": mp["planner"], "history_length": mp["history_length"], "particles": mp["particles"],
+    }
+
+
+def as_json(spec: Mapping[str, Any]) -> str:
+    """A spec on one shell-safe line (no single quotes)."""
+    text = json.dumps(spec)  # insertion order: settings keep their parameter order
+    assert "'" not in text
+    return text

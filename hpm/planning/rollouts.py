@@ -1,0 +1,71 @@
+"""Returns of candidate action sequences under a model: what the CEM objective evaluates.
+
+A rollout is batched over (envs N, population P, particles R): one tensor program per
+horizon step, whatever N is.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+
+RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+
+
+class ModelRollout:
+    """Propagate particles through a learned ensemble; particle r uses member r mod E.
+
+    `context` (N, context_dim) is fixed over the horizon, computed from each env's history.
+    """
+
+    def __init__(self, dynamics, reward_fn: RewardFn, particles: int, generator: torch.Generator | None):
+        if particles % dynamics.ensemble_size:
+            raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size ({dynamics.ensemble_size})")
+        self.dynamics, self.reward_fn, self.particles, self.generator = dynamics, reward_fn, particles, generator
+
+    def _to_members(self, x: torch.Tensor) -> torch.Tensor:
+        # (N, P, R, d) -> (E, N * P * R/E, d), particle r going to member r % E
+        n, p, r, d = x.shape
+        e = self.dynamics.ensemble_size
+        return x.reshape(n, p, r // e, e, d).permute(3, 0, 1, 2, 4).reshape(e, n * p * (r // e), d)
+
+    def _from_members(self, x: torch.Tensor, n: int, p: int) -> torch.Tensor:
+        e, _, d = x.shape
+        return x.reshape(e, n, p, self.particles // e, d).permute(1, 2, 3, 0, 4).reshape(n, p, self.particles, d)
+
+    @torch.no_grad()
+    def returns(self, obs: torch.Tensor, actions: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
+        n, p, horizon, _ = actions.shape
+        r = self.particles
+        state = obs[:, None, None, :].expand(n, p, r, obs.shape[-1])
+        z = self._to_members(context[:, None, None, :].expand(n, p, r, context.shape[-1]))
+        total = torch.zeros(n, p, r, dtype=obs.dtype, device=obs.device)
+        for h in range(horizon):
+            action = actions[:, :, h, None, :].expand(n, p, r, actions.shape[-1])
+            next_state = self._from_members(
+                self.dynamics.predict_next(self._to_members(state), self._to_members(action), z, self.generator), n, p)
+            total += self.reward_fn(state, action, next_state)
+            state = next_state
+        return total.mean(-1)
+
+
+class TrueRollout:
+    """Propagate the true dynamics of each env (a torch step function with its setting)."""
+
+    def __init__(self, step_fn, reward_fn: RewardFn, settings: list[dict[str, float]]):
+        self.step_fn, self.reward_fn = step_fn, reward_fn
+        names = list(settings[0])
+        self.factors = {k: torch.tensor([s[k] for s in settings], dtype=torch.float32) for k in names}
+
+    @torch.no_grad()
+    def returns(self, obs, actions, context=None):
+        n, p, horizon, _ = actions.shape
+        factors = {k: v.to(obs)[:, None] for k, v in self.factors.items()}
+        state = obs[:, None, :].expand(n, p, obs.shape[-1])
+        total = torch.zeros(n, p, dtype=obs.dtype, device=obs.device)
+        for h in range(horizon):
+            next_state = self.step_fn(state, actions[:, :, h], factors)
+            total += self.reward_fn(state, actions[:, :, h], next_state)
+            state = next_state
+        return total

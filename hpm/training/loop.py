@@ -1,0 +1,181 @@
+"""Iterative model-based RL: fit on all data, collect MPC episodes in sampled training
+settings, append, fit again (baselines.md). Checkpoints every iteration and resumes.
+
+Every random draw of iteration i comes from generators seeded by (seed, env, method, i),
+so a run resumed from the checkpoint of iteration i continues exactly as it would have.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import pandas as pd
+import torch
+
+from hpm import envs
+from hpm.data.episodes import Episodes
+from hpm.data.transitions import TransitionSet
+from hpm.io import atomic_path
+from hpm.methods import Batch, Dims
+from hpm.models.dynamics import DynamicsConfig
+from hpm.models.world import WorldModel
+from hpm.planning.cem import CEMConfig
+from hpm.planning.mpc import MPC, model_objective_factory, run_episodes
+from hpm.seeding import derive_seed
+
+
+class TrainingError(RuntimeError):
+    pass
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    env: str
+    method: str
+    method_kind: str
+    seed: int
+    base_seed: int
+    episode_length: int
+    train_settings: list[dict[str, float]]
+    method_options: dict[str, Any] = field(default_factory=dict)
+    dynamics: DynamicsConfig = DynamicsConfig()
+    planner: CEMConfig = CEMConfig()
+    particles: int = 20
+    history_length: int = 10
+    iterations: int = 20
+    epochs: int = 50
+    batch_size: int = 256
+    learning_rate: float = 1e-3
+    weight_decay: float = 0.0
+    episodes_per_iteration: int = 10
+
+    def fingerprint(self) -> str:
+        return hashlib.sha256(json.dumps(dataclasses.asdict(self), sort_keys=True).encode()).hexdigest()[:16]
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "TrainConfig":
+        d = dict(d)
+        d["dynamics"] = DynamicsConfig(**d.get("dynamics", {}))
+        d["planner"] = CEMConfig(**d.get("planner", {}))
+        return cls(**d)
+
+
+def build_world(config: TrainConfig, obs_dim: int, act_dim: int) -> WorldModel:
+    dims = Dims(obs_dim, act_dim, len(envs.parameters(config.env)), config.history_length)
+    torch.manual_seed(derive_seed(config.base_seed, "init", config.env, config.method, config.seed))
+    return WorldModel(dims, config.method_kind, config.method_options, config.dynamics)
+
+
+def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet, config: TrainConfig,
+        rng: np.random.Generator) -> dict[str, float]:
+    """`epochs` passes over bootstrapped data (one resample per ensemble member); mean losses of the last epoch."""
+    world.dynamics.fit_normalizers(data.observations, data.next_observations)
+    histories = world.normalize_history(data.histories)
+    e, n = world.dynamics.ensemble_size, len(data)
+    batch_size = min(config.batch_size, n)
+    last: dict[str, list[float]] = {}
+    for epoch in range(config.epochs):
+        order = torch.as_tensor(rng.integers(0, n, size=(e, n)))  # bootstrap per member
+        last = {}
+        for start in range(0, n - batch_size + 1, batch_size):
+            index = order[:, start:start + batch_size]
+            batch = Batch(data.observations[index], data.actions[index], data.next_observations[index],
+                          histories[index], data.log_factors[index], data.trajectory[index])
+            losses = world.method.loss(world.dynamics, batch)
+            if not torch.isfinite(losses["total"]):
+                raise TrainingError(f"{config.env}/{config.method}/seed{config.seed}: loss diverged "
+                                    f"({ {k: float(v) for k, v in losses.items()} }) in epoch {epoch}")
+            optimizer.zero_grad()
+            losses["total"].backward()
+            optimizer.step()
+            for k, v in losses.items():
+                last.setdefault(k, []).append(float(v.detach()))
+    return {f"loss_{k}": float(np.mean(v)) for k, v in last.items()}
+
+
+def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
+    with atomic_path(path) as tmp:
+        torch.save(state, tmp)
+
+
+def _episodes_to_state(episodes: Sequence[Episodes]) -> list[dict[str, Any]]:
+    return [dataclasses.asdict(e) for e in episodes]
+
+
+def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | Path, threads: int = 1) -> WorldModel:
+    """Train one (env, method, seed); writes run_dir/model.pt and run_dir/log.csv."""
+    torch.set_num_threads(threads)
+    run_dir = Path(run_dir)
+    checkpoint_path = run_dir / "checkpoint" / "last.pt"
+    obs_dim, act_dim = initial_data[0].observations.shape[1], initial_data[0].actions.shape[1]
+    world = build_world(config, obs_dim, act_dim)
+    optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+    collected: list[Episodes] = []
+    log_rows: list[dict[str, Any]] = []
+    start_iteration = 0
+    if checkpoint_path.exists():
+        state = torch.load(checkpoint_path, weights_only=False)
+        if state["fingerprint"] != config.fingerprint():
+            raise TrainingError(f"checkpoint {checkpoint_path} was written by another config "
+                                f"({state['fingerprint']} != {config.fingerprint()}); move it away to start afresh")
+        world.load_state_dict(state["world"])
+        optimizer.load_state_dict(state["optimizer"])
+        collected = [Episodes(**e) for e in state["collected"]]
+        log_rows = state["log"]
+        start_iteration = state["iteration"] + 1
+        print(f"resuming from iteration {start_iteration} ({checkpoint_path})")
+    for iteration in range(start_iteration, config.iterations):
+        started = time.perf_counter()
+        train_return = np.nan
+        if iteration > 0:  # iteration 0's data is the collect stage's random episodes
+            rng = np.random.default_rng(derive_seed(config.base_seed, "train-collect", config.env, config.method,
+                                                    config.seed, iteration))
+            chosen = rng.integers(len(config.train_settings), size=config.episodes_per_iteration)
+            settings = [config.train_settings[i] for i in chosen]
+            seeds = [int(s) for s in rng.integers(2**31, size=len(settings))]
+            policy = MPC(model_objective_factory(world, config.env, config.particles,
+                                                 torch.Generator().manual_seed(seeds[0])),
+                         config.planner, act_dim)
+            new = run_episodes(config.env, settings, config.episode_length, policy, seeds, config.history_length,
+                               split="train-mpc")
+            collected.extend(new)
+            train_return = float(np.mean([e.rewards.sum() for e in new]))
+        data = TransitionSet.from_episodes(list(initial_data) + collected, config.history_length)
+        fit_rng = np.random.default_rng(derive_seed(config.base_seed, "fit", config.env, config.method,
+                                                    config.seed, iteration))
+        losses = fit(world, optimizer, data, config, fit_rng)
+        log_rows.append({"iteration": iteration, "transitions": len(data), "train_return": train_return, **losses,
+                         "wall_time_s": time.perf_counter() - started})
+        print(json.dumps(log_rows[-1]))
+        _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,
+                                           "world": world.state_dict(), "optimizer": optimizer.state_dict(),
+                                           "collected": _episodes_to_state(collected), "log": log_rows})
+    save_world(world, config, run_dir / "model.pt")
+    with atomic_path(run_dir / "log.csv") as tmp:
+        pd.DataFrame(log_rows).to_csv(tmp, index=False)
+    return world
+
+
+def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
+    with atomic_path(path) as tmp:
+        torch.save({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
+                    "state_dict": world.state_dict()}, tmp)
+
+
+def load_world(path: str | Path) -> tuple[WorldModel, TrainConfig]:
+    path = Path(path)
+    try:
+        saved = torch.load(path, weights_only=False)
+        config = TrainConfig.from_dict(saved["config"])
+        world = WorldModel(Dims(**saved["dims"]), config.method_kind, config.method_options, config.dynamics)
+        world.load_state_dict(saved["state_dict"])
+    except Exception as error:  # any failure to read a model is the file's fault: say which
+        raise TrainingError(f"model file {path} is unreadable or incompatible ({error})") from error
+    return world.eval(), config

@@ -1,0 +1,84 @@
+"""CEM and MPC: optimum of a known objective, batching invariance, pendulum swing-up."""
+
+import numpy as np
+import torch
+
+from hpm import envs
+from hpm.planning.cem import CEMConfig, optimize
+from hpm.planning.mpc import MPC, run_episodes, true_objective_factory
+
+CONFIG = CEMConfig(horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25)
+
+
+def quadratic(targets):
+    return lambda actions: -((actions - targets[:, None]) ** 2).sum(dim=(-1, -2))
+
+
+def generators(seeds):
+    return [torch.Generator().manual_seed(s) for s in seeds]
+
+
+def test_cem_finds_the_optimum_of_a_known_objective():
+    targets = torch.tensor([[[0.5, -0.3]] * 4, [[-0.4, 0.6]] * 4])
+    solution = optimize(quadratic(targets), torch.zeros(2, 4, 2), CONFIG, generators([0, 1]))
+    torch.testing.assert_close(solution, targets, atol=0.03, rtol=0)
+
+
+def test_cem_respects_the_bounds():
+    targets = torch.full((1, 4, 2), 3.0)  # optimum outside [-1, 1]
+    solution = optimize(quadratic(targets), torch.zeros(1, 4, 2), CONFIG, generators([0]))
+    # samples never leave the bounds; the variance cap slows the approach to them (PETS)
+    assert solution.max() <= 1.0 and solution.min() > 0.6
+
+
+def test_batched_planning_equals_separate_calls():
+    targets = torch.randn(5, 4, 2, generator=torch.Generator().manual_seed(3)).clamp(-0.9, 0.9)
+    seeds = [10, 11, 12, 13, 14]
+    batched = optimize(quadratic(targets), torch.zeros(5, 4, 2), CONFIG, generators(seeds))
+    for i in range(5):
+        alone = optimize(quadratic(targets[i:i + 1]), torch.zeros(1, 4, 2), CONFIG, generators([seeds[i]]))
+        torch.testing.assert_close(alone[0], batched[i], rtol=0, atol=0)
+
+
+PLANNER = CEMConfig(horizon=20, population=100, elites=20, iterations=3)
+
+
+def test_batched_mpc_episodes_equal_separate_ones():
+    settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}]
+    seeds = [5, 6]
+    together = run_episodes("pendulum", settings, 15, MPC(true_objective_factory("pendulum", settings), PLANNER, 1),
+                            seeds, 10)
+    for i in range(2):
+        alone = run_episodes("pendulum", settings[i:i + 1], 15,
+                             MPC(true_objective_factory("pendulum", settings[i:i + 1]), PLANNER, 1), seeds[i:i + 1], 10)
+        np.testing.assert_allclose(alone[0].actions, together[i].actions, atol=1e-6)
+
+
+def test_true_pendulum_step_matches_the_env():
+    setting = {"mass": 1.3, "length": 0.7}
+    env = envs.make("pendulum", setting, seed=0)
+    obs, _ = env.reset()
+    factors = {k: torch.tensor(v, dtype=torch.float64) for k, v in setting.items()}
+    for action in np.random.default_rng(0).uniform(-1.2, 1.2, size=(50, 1)):
+        next_obs, *_ = env.step(action)
+        predicted = envs.env_class("pendulum").true_step(torch.from_numpy(obs), torch.from_numpy(action), factors)
+        np.testing.assert_allclose(predicted.numpy(), next_obs, atol=1e-9)
+        obs = next_obs
+
+
+def test_true_dynamics_planner_swings_the_pendulum_up():
+    settings = [{"mass": 1.0, "length": 1.0}, {"mass": 0.8, "length": 0.8}]
+    seeds = [0, 1]
+    planned = run_episodes("pendulum", settings, 200, MPC(true_objective_factory("pendulum", settings), PLANNER, 1),
+                           seeds, 10)
+    random_returns = []
+    for setting, seed in zip(settings, seeds):
+        env = envs.make("pendulum", setting, seed=seed)
+        env.reset()
+        rng = np.random.default_rng(seed)
+        random_returns.append(sum(env.step(rng.uniform(-1, 1, 1))[1] for _ in range(200)))
+    planned_returns = [e.rewards.sum() for e in planned]
+    assert np.mean(random_returns) < -900  # hanging and flailing
+    assert min(planned_returns) > -600 and np.mean(planned_returns) > np.mean(random_returns) + 600
+    # upright at the end: cos(theta) close to 1
+    assert all(e.next_observations[-1, 0] > 0.95 for e in planned)

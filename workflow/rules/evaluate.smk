@@ -1,0 +1,46 @@
+rule returns:
+    """MPC episodes in every evaluation setting: one CSV row per episode."""
+    input:
+        model=lambda w: (
+            [f"{pipeline.run_dir(w.env, w.method, w.seed)}/model.pt"]
+            if pipeline.learns_model(config, w.method)
+            else []
+        ),
+    output:
+        "results/eval/{env}/{method}/seed{seed}/returns.csv",
+    params:
+        spec=lambda w: pipeline.as_json(pipeline.returns_spec(config, w.env, w.method, int(w.seed))),
+        model=lambda w, input: f"--model {input.model[0]}" if input.model else "",
+    log:
+        "results/logs/returns/{env}/{method}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/returns/{env}/{method}/seed{seed}.tsv"
+    threads: 2
+    resources:
+        mem_mb=4000,
+        runtime=12 * 60,
+    shell:
+        "{PYTHON} -m hpm returns --spec '{params.spec}' {params.model}"
+        " --out {output} --threads {threads} > {log} 2>&1"
+
+
+rule prediction:
+    """One-step and open-loop multi-step prediction error on held-out data."""
+    input:
+        model="results/runs/{env}/{method}/seed{seed}/model.pt",
+        heldout=lambda w: pipeline.data_files(config, w.env, "heldout"),
+        test=lambda w: pipeline.data_files(config, w.env, "test"),
+    output:
+        "results/eval/{env}/{method}/seed{seed}/prediction.csv",
+    params:
+        horizons=" ".join(map(str, config["evaluation"]["prediction_horizons"])),
+    log:
+        "results/logs/prediction/{env}/{method}/seed{seed}.log",
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    shell:
+        "{PYTHON} -m hpm prediction --model {input.model} --train-data {input.heldout}"
+        " --test-data {input.test} --horizons {params.horizons} --out {output}"
+        " --threads {threads} > {log} 2>&1"
