@@ -20,11 +20,15 @@ from hpm.settings import setting_id
 @torch.no_grad()
 def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int], history_length: int) -> list[dict]:
     rows = []
+    scale = world.dynamics.obs_normalizer.std
+    members = world.dynamics.ensemble_size
+
+    def expand(x):  # the same inputs to every ensemble member
+        return x[None].expand(members, *x.shape)
+
     for data in files:
         ts = TransitionSet.from_episodes([data], history_length)
         z = world.online_context(ts.histories, ts.log_factors)
-        e = world.dynamics.ensemble_size
-        scale = world.dynamics.obs_normalizer.std
         state = ts.observations
         errors = {}
         for h in range(1, max(horizons) + 1):
@@ -33,9 +37,7 @@ def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int],
             valid = index < len(ts)
             index = index.clamp(max=len(ts) - 1)
             valid &= ts.trajectory[index] == ts.trajectory
-            actions = ts.actions[index]
-            expand = lambda x: x[None].expand(e, *x.shape)  # noqa: E731
-            state = world.dynamics.predict_next(expand(state), expand(actions), expand(z)).mean(0)
+            state = world.dynamics.predict_next(expand(state), expand(ts.actions[index]), expand(z)).mean(0)
             if h in horizons:
                 error = (state - ts.next_observations[index])[valid]
                 errors[h] = (float((error**2).mean()), float(((error / scale) ** 2).mean()), int(valid.sum()))

@@ -44,7 +44,6 @@ class Method(nn.Module):
     def __init__(self, dims: Dims, options: dict[str, Any]):
         super().__init__()
         self.dims = dims
-        self.options = dict(options)
 
     @property
     def context_dim(self) -> int:

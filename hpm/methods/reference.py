@@ -53,7 +53,7 @@ class PredictionContext(Method):
 
 
 class TrueDynamics(Method):
-    """Plans in the true simulator; learns nothing (see hpm.planning.true_dynamics)."""
+    """Plans in the true simulator; learns nothing (see hpm.planning.rollouts.TrueRollout)."""
 
     kind = "true_dynamics"
     learns_model = False

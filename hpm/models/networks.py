@@ -32,25 +32,26 @@ class EnsembleLinear(nn.Module):
         return torch.baddbmm(self.bias, x, self.weight)
 
 
+def layer_stack(linear, in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
+    """linear(in, out) layers with an activation between them (none after the last)."""
+    sizes = [in_features] + list(hidden)
+    blocks: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:]):
+        blocks += [linear(a, b), activation(activation_name)]
+    blocks.append(linear(sizes[-1], out_features))
+    return nn.Sequential(*blocks)
+
+
 class EnsembleMLP(nn.Module):
     def __init__(self, ensemble_size: int, in_features: int, out_features: int, hidden: int, layers: int,
                  activation_name: str):
         super().__init__()
-        sizes = [in_features] + [hidden] * layers
-        blocks: list[nn.Module] = []
-        for a, b in zip(sizes[:-1], sizes[1:]):
-            blocks += [EnsembleLinear(ensemble_size, a, b), activation(activation_name)]
-        blocks.append(EnsembleLinear(ensemble_size, sizes[-1], out_features))
-        self.net = nn.Sequential(*blocks)
+        self.net = layer_stack(lambda a, b: EnsembleLinear(ensemble_size, a, b), in_features, [hidden] * layers,
+                               out_features, activation_name)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.net(x)
 
 
 def mlp(in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
-    sizes = [in_features] + list(hidden)
-    blocks: list[nn.Module] = []
-    for a, b in zip(sizes[:-1], sizes[1:]):
-        blocks += [nn.Linear(a, b), activation(activation_name)]
-    blocks.append(nn.Linear(sizes[-1], out_features))
-    return nn.Sequential(*blocks)
+    return layer_stack(nn.Linear, in_features, hidden, out_features, activation_name)

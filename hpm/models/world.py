@@ -19,8 +19,7 @@ class WorldModel(nn.Module):
     def normalize_history(self, histories: torch.Tensor) -> torch.Tensor:
         """(..., K, obs_dim + act_dim) raw (delta s, a) pairs -> the encoder's input scale."""
         deltas, actions = histories.split([self.dims.obs_dim, self.dims.act_dim], dim=-1)
-        normalizer = self.dynamics.delta_normalizer
-        return torch.cat([(deltas - normalizer.mean) / normalizer.std, actions], dim=-1)
+        return torch.cat([self.dynamics.delta_normalizer.normalize(deltas), actions], dim=-1)
 
     @torch.no_grad()
     def online_context(self, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:

@@ -36,18 +36,19 @@ class ModelRollout:
 
     @torch.no_grad()
     def returns(self, obs: torch.Tensor, actions: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
-        n, p, horizon, _ = actions.shape
+        n, p, horizon, act_dim = actions.shape
         r = self.particles
-        state = obs[:, None, None, :].expand(n, p, r, obs.shape[-1])
+        # Rearranged into member layout once; the horizon loop then runs without copies.
+        state = self._to_members(obs[:, None, None, :].expand(n, p, r, obs.shape[-1]))
         z = self._to_members(context[:, None, None, :].expand(n, p, r, context.shape[-1]))
-        total = torch.zeros(n, p, r, dtype=obs.dtype, device=obs.device)
+        plans = self._to_members(actions[:, :, None].expand(n, p, r, horizon, act_dim).reshape(n, p, r, -1))
+        plans = plans.reshape(plans.shape[0], plans.shape[1], horizon, act_dim)
+        total = torch.zeros(state.shape[:2], dtype=obs.dtype, device=obs.device)
         for h in range(horizon):
-            action = actions[:, :, h, None, :].expand(n, p, r, actions.shape[-1])
-            next_state = self._from_members(
-                self.dynamics.predict_next(self._to_members(state), self._to_members(action), z, self.generator), n, p)
-            total += self.reward_fn(state, action, next_state)
+            next_state = self.dynamics.predict_next(state, plans[:, :, h], z, self.generator)
+            total += self.reward_fn(state, plans[:, :, h], next_state)
             state = next_state
-        return total.mean(-1)
+        return self._from_members(total[..., None], n, p)[..., 0].mean(-1)
 
 
 class TrueRollout:
