@@ -1,6 +1,6 @@
 """Environment steps per second: each hpm env beside the bare gymnasium env it wraps.
 
-    python benchmarks/env_steps.py [--steps 5000] [--repeats 5]
+    python benchmarks/env_steps.py [--steps 5000] [--repeats 7]
 
 "bare make" is `gymnasium.make(id, **same kwargs)` (the wrapper stack a user gets);
 "bare unwrapped" is its `.unwrapped` core. Our wrapper adds action rescaling, the
@@ -38,7 +38,7 @@ def best(fn, repeats):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--steps", type=int, default=5000)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
     torch.set_num_threads(1)
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, "

@@ -28,6 +28,9 @@ class PerturbedEnv(gymnasium.Env):
     parameters: ClassVar[tuple[str, ...]]
     default_episode_length: ClassVar[int]
     extra_observation_dims: ClassVar[int] = 0  # entries _observe adds to the base observation
+    # True where the base env clips its input to the control range itself: clipping the
+    # normalised action first would change nothing, so the hot path skips it.
+    base_clips_actions: ClassVar[bool] = False
     metadata = {"render_modes": []}
 
     def __init__(
@@ -92,7 +95,10 @@ class PerturbedEnv(gymnasium.Env):
 
     def step(self, action):
         # The hot path of every rollout: plain ufuncs, no per-step allocation beyond numpy's own.
-        control = self._action_scale * np.minimum(np.maximum(np.asarray(action, dtype=np.float64), -1.0), 1.0)
+        control = np.asarray(action, dtype=np.float64)
+        if not self.base_clips_actions:
+            control = np.minimum(np.maximum(control, -1.0), 1.0)
+        control = self._action_scale * control
         if self._action_center is not None:
             control += self._action_center
         base_obs, reward, _, _, info = self.base.step(control)

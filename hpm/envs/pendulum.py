@@ -16,6 +16,7 @@ class PendulumEnv(PerturbedEnv):
     parameters = ("mass", "length")
     default_episode_length = 200
     max_torque = 2.0
+    base_clips_actions = True  # Pendulum-v1 clips the torque to [-2, 2], i.e. the action to [-1, 1]
     # Pendulum-v1's constants, for the analytic dynamics below (a test checks them against the env).
     gravity, dt, max_speed, original_mass, original_length = 10.0, 0.05, 8.0, 1.0, 1.0
 
@@ -41,8 +42,8 @@ class PendulumEnv(PerturbedEnv):
 
     def _observe(self, base_obs, x_velocity):
         # From the float64 state, not Pendulum-v1's float32 observation, so the reward is exact.
-        theta, theta_dot = self.base.state
-        return np.array([math.cos(theta), math.sin(theta), theta_dot], dtype=np.float64)
+        state = self.base.state  # indexing, not unpacking: this runs every step
+        return np.array([math.cos(state[0]), math.sin(state[0]), state[1]], dtype=np.float64)
 
     def model_parameters(self):
         return {"mass": np.array([self.base.m]), "length": np.array([self.base.l])}
