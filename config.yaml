@@ -67,6 +67,8 @@ planner:                # CEM as in all three baselines
   alpha: 0.1
   init_var: 0.25
   particles: 20         # 4 per ensemble member
+  rows_per_pass: 4000   # rows of one model pass (envs are grouped); on this CPU one env per
+                        # pass (200 x 20 rows) is fastest; 0: all envs at once, for a GPU
 
 evaluation:
   episodes_per_setting: 10        # MPC episodes per setting (the baselines: 10)

@@ -2,7 +2,7 @@
 
     python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2]
 
-For each N: environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
+For each N (fastest of --steps planner steps): environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
 5 iterations, 20 particles over an ensemble of 5, 4 x 200 swish model, z of size 10), the
 time spent inside the model's forward passes, their achieved FLOP rate, and that rate as a
 fraction of a dense float32 matmul's rate measured in the same run. The model is untrained:
@@ -48,8 +48,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--env", default="halfcheetah")
     parser.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
-    parser.add_argument("--steps", type=int, default=2, help="env steps timed per batch size (after one warm-up)")
+    parser.add_argument("--steps", type=int, default=3,
+                        help="env steps timed per batch size, after one warm-up; the fastest is reported")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--rows-per-pass", type=int, default=0, help="rows of one model pass (0: all envs at once)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     cem, particles = CEMConfig(), 20
@@ -59,7 +61,8 @@ def main() -> None:
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10}, DynamicsConfig())
     world.eval()
     peak = matmul_rate()
-    print(f"env {args.env}, threads {args.threads}, dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
+    print(f"env {args.env}, threads {args.threads}, rows per pass {args.rows_per_pass or 'all'}, "
+          f"dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
     print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} {'overhead':>9}")
     for n in args.batches:
         model_time = [0.0]
@@ -72,23 +75,24 @@ def main() -> None:
             return out
 
         world.dynamics.predict_next = timed
-        mpc = MPC(model_objective_factory(world, args.env, particles, torch.Generator().manual_seed(0)), cem, act_dim)
+        mpc = MPC(model_objective_factory(world, args.env, particles, args.rows_per_pass), cem, act_dim)
         mpc.reset(list(range(n)))
         obs = torch.as_tensor(np.stack([env.reset(seed=i)[0] for i in range(n)]), dtype=torch.float32)
         histories = torch.zeros(n, 10, obs_dim + act_dim)
         log_factors = torch.zeros(n, len(cls.parameters))
         mpc.act(obs, histories, log_factors)  # warm-up
-        model_time[0] = 0.0
-        start = time.perf_counter()
+        timings = []  # (step time, model time) per step; the fastest step is reported (least disturbed)
         for _ in range(args.steps):
+            model_time[0] = 0.0
+            start = time.perf_counter()
             mpc.act(obs, histories, log_factors)
-        elapsed = time.perf_counter() - start
+            timings.append((time.perf_counter() - start, model_time[0]))
         world.dynamics.predict_next = forward
-        calls = args.steps * cem.iterations * cem.horizon
-        flops = forward_flops(world, n * cem.population * particles) * calls
-        rate = flops / model_time[0]
-        print(f"{n:>5} {n * args.steps / elapsed:>9.2f} {elapsed / args.steps:>8.2f} {model_time[0] / args.steps:>12.2f} "
-              f"{rate / 1e9:>8.1f} {rate / peak:>8.0%} {(elapsed - model_time[0]) / elapsed:>8.0%}")
+        elapsed, in_model = min(timings)
+        flops = forward_flops(world, n * cem.population * particles) * cem.iterations * cem.horizon
+        rate = flops / in_model
+        print(f"{n:>5} {n / elapsed:>9.2f} {elapsed:>8.2f} {in_model:>12.2f} "
+              f"{rate / 1e9:>8.1f} {rate / peak:>8.0%} {(elapsed - in_model) / elapsed:>8.0%}")
 
 
 if __name__ == "__main__":

@@ -67,6 +67,7 @@ def _model_and_planner(config: Mapping) -> dict[str, Any]:
         "history_length": model.pop("history_length"),
         "dynamics": model,
         "particles": planner.pop("particles"),
+        "rows_per_pass": planner.pop("rows_per_pass"),
         "planner": planner,
     }
 
@@ -91,6 +92,7 @@ def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str,
         "episodes_per_setting": int(config["evaluation"]["episodes_per_setting"]),
         "episode_length": int(config["episode_length"][env]),
         "planner": mp["planner"], "history_length": mp["history_length"], "particles": mp["particles"],
+        "rows_per_pass": mp["rows_per_pass"],
     }
 
 

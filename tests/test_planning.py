@@ -1,6 +1,7 @@
 """CEM and MPC: optimum of a known objective, batching invariance, pendulum swing-up."""
 
 import numpy as np
+import pytest
 import torch
 
 from hpm import envs
@@ -82,3 +83,38 @@ def test_true_dynamics_planner_swings_the_pendulum_up():
     assert min(planned_returns) > -600 and np.mean(planned_returns) > np.mean(random_returns) + 600
     # upright at the end: cos(theta) close to 1
     assert all(e.next_observations[-1, 0] > 0.95 for e in planned)
+
+
+def untrained_world(obs_dim, act_dim):
+    from hpm.methods import Dims
+    from hpm.models.dynamics import DynamicsConfig
+    from hpm.models.world import WorldModel
+
+    torch.manual_seed(0)
+    return WorldModel(Dims(obs_dim, act_dim, 2, 10), "context", {"context_dim": 4},
+                      DynamicsConfig(hidden=32, layers=2, ensemble_size=2, probabilistic=True))
+
+
+@pytest.mark.parametrize("rows_per_pass", [0, 1])
+def test_batched_model_planning_equals_separate(rows_per_pass):
+    # The model samples from its Gaussian heads; env i's noise comes from its own generator,
+    # so planning it alone or beside others gives the same actions (rows_per_pass=1: one env
+    # per forward pass; 0: all envs in one pass, equal up to float rounding of larger matmuls).
+    from hpm.planning.mpc import model_objective_factory
+
+    world = untrained_world(18, 6)
+    settings = [{"mass": 0.8, "damping": 0.8}, {"mass": 1.2, "damping": 1.2}, {"mass": 1.0, "damping": 1.0}]
+    seeds = [3, 4, 5]
+    planner = CEMConfig(horizon=5, population=30, elites=6, iterations=2)
+
+    def plan(indices):
+        policy = MPC(model_objective_factory(world, "halfcheetah", 4, rows_per_pass), planner, 6)
+        return run_episodes("halfcheetah", [settings[i] for i in indices], 6, policy, [seeds[i] for i in indices], 10)
+
+    together = plan([0, 1, 2])
+    for i in range(3):
+        alone = plan([i])[0]
+        if rows_per_pass:
+            np.testing.assert_array_equal(alone.actions, together[i].actions)
+        else:
+            np.testing.assert_allclose(alone.actions, together[i].actions, atol=1e-5)

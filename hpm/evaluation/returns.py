@@ -17,7 +17,7 @@ from hpm.settings import setting_id
 
 def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],
                      episodes_per_setting: int, episode_length: int, planner: CEMConfig, history_length: int,
-                     world=None, particles: int = 20) -> pd.DataFrame:
+                     world=None, particles: int = 20, rows_per_pass: int = 0) -> pd.DataFrame:
     """One row per episode: env, method, seed, split, setting, episode, return.
 
     `world` is a trained WorldModel, or None to plan in the true dynamics.
@@ -30,7 +30,7 @@ def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, spli
         factory = true_objective_factory(env_name, settings)
         act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
     else:
-        factory = model_objective_factory(world, env_name, particles, torch.Generator().manual_seed(seeds[0]))
+        factory = model_objective_factory(world, env_name, particles, rows_per_pass)
         act_dim = world.dims.act_dim
     episodes = run_episodes(env_name, settings, episode_length, MPC(factory, planner, act_dim), seeds, history_length)
     return pd.DataFrame([

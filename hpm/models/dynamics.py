@@ -88,10 +88,10 @@ class DynamicsModel(nn.Module):
         bound = self.config.logvar_bound_weight * (self.max_logvar.sum() - self.min_logvar.sum())
         return nll + bound / self.ensemble_size
 
-    def predict_next(self, obs, action, context, generator: torch.Generator | None = None) -> torch.Tensor:
-        """Next observations (E, B, obs_dim); sampled from the Gaussian when a generator is given."""
+    def predict_next(self, obs, action, context, noise: torch.Tensor | None = None) -> torch.Tensor:
+        """Next observations (E, B, obs_dim): the mean, or a sample when standard-normal `noise`
+        (E, B, obs_dim) is given and the model is probabilistic."""
         mean, logvar = self(obs, action, context)
-        if logvar is not None and generator is not None:
-            noise = torch.randn(mean.shape, generator=generator, device=mean.device, dtype=mean.dtype)
+        if logvar is not None and noise is not None:
             mean = mean + torch.exp(0.5 * logvar) * noise
         return obs + self.delta_normalizer.denormalize(mean)

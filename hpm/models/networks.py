@@ -5,9 +5,16 @@ from __future__ import annotations
 import math
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 ACTIVATIONS = {"swish": nn.SiLU, "relu": nn.ReLU, "tanh": nn.Tanh}
+# The same activations as functions that can work in place (used where no gradient is kept).
+_ACTIVATION_FUNCTIONS = {
+    "swish": lambda x, inplace: F.silu(x, inplace=inplace),
+    "relu": lambda x, inplace: F.relu(x, inplace=inplace),
+    "tanh": lambda x, inplace: x.tanh_() if inplace else torch.tanh(x),
+}
 
 
 def activation(name: str) -> nn.Module:
@@ -18,7 +25,7 @@ def activation(name: str) -> nn.Module:
 
 
 class EnsembleLinear(nn.Module):
-    """E independent linear layers: (E, B, in) -> (E, B, out) in one baddbmm."""
+    """E independent linear layers: (E, B, in) -> (E, B, out) in one batched matmul."""
 
     def __init__(self, ensemble_size: int, in_features: int, out_features: int):
         super().__init__()
@@ -29,29 +36,34 @@ class EnsembleLinear(nn.Module):
         nn.init.uniform_(self.bias, -bound, bound)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.baddbmm(self.bias, x, self.weight)
-
-
-def layer_stack(linear, in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
-    """linear(in, out) layers with an activation between them (none after the last)."""
-    sizes = [in_features] + list(hidden)
-    blocks: list[nn.Module] = []
-    for a, b in zip(sizes[:-1], sizes[1:]):
-        blocks += [linear(a, b), activation(activation_name)]
-    blocks.append(linear(sizes[-1], out_features))
-    return nn.Sequential(*blocks)
+        # bmm then an in-place bias add: baddbmm first copies the broadcast bias into the
+        # output, which costs a fifth of the layer on the CPU. bmm's backward needs only its
+        # inputs, so adding into its output in place is safe for autograd.
+        return torch.bmm(x, self.weight).add_(self.bias)
 
 
 class EnsembleMLP(nn.Module):
     def __init__(self, ensemble_size: int, in_features: int, out_features: int, hidden: int, layers: int,
                  activation_name: str):
         super().__init__()
-        self.net = layer_stack(lambda a, b: EnsembleLinear(ensemble_size, a, b), in_features, [hidden] * layers,
-                               out_features, activation_name)
+        if activation_name not in _ACTIVATION_FUNCTIONS:
+            activation(activation_name)  # raises the error naming the known activations
+        sizes = [in_features] + [hidden] * layers + [out_features]
+        self.layers = nn.ModuleList(EnsembleLinear(ensemble_size, a, b) for a, b in zip(sizes[:-1], sizes[1:]))
+        self.activation_name = activation_name
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
+        act = _ACTIVATION_FUNCTIONS[self.activation_name]
+        inplace = not torch.is_grad_enabled()  # planning: no autograd graph to protect
+        for layer in self.layers[:-1]:
+            x = act(layer(x), inplace)
+        return self.layers[-1](x)
 
 
 def mlp(in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
-    return layer_stack(nn.Linear, in_features, hidden, out_features, activation_name)
+    sizes = [in_features] + list(hidden)
+    blocks: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:]):
+        blocks += [nn.Linear(a, b), activation(activation_name)]
+    blocks.append(nn.Linear(sizes[-1], out_features))
+    return nn.Sequential(*blocks)

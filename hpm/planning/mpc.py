@@ -17,8 +17,10 @@ from hpm.data.episodes import Episodes
 from hpm.planning.cem import CEMConfig, optimize
 from hpm.planning.rollouts import ModelRollout, TrueRollout
 
-# (obs (N, D), histories (N, K, d), log_factors (N, p)) -> objective over (N, P, H, A)
-ObjectiveFactory = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], Callable[[torch.Tensor], torch.Tensor]]
+# (obs (N, D), histories (N, K, d), log_factors (N, p), one generator per env)
+#   -> objective over (N, P, H, A); env i's randomness comes from generator i alone
+ObjectiveFactory = Callable[[torch.Tensor, torch.Tensor, torch.Tensor, Sequence[torch.Generator]],
+                            Callable[[torch.Tensor], torch.Tensor]]
 
 
 class MPC:
@@ -28,24 +30,25 @@ class MPC:
         self.solution: torch.Tensor | None = None
 
     def reset(self, seeds: Sequence[int]) -> None:
-        """Start N new episodes; env i's samples come from a generator seeded with seeds[i]."""
+        """Start N new episodes; env i's samples (CEM's and the model's) come from a generator
+        seeded with seeds[i], so planning env i alone or with others gives the same actions."""
         self.generators = [torch.Generator().manual_seed(int(s)) for s in seeds]
         self.solution = torch.zeros(len(seeds), self.cem.horizon, self.act_dim)
 
     def act(self, obs: torch.Tensor, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
-        objective = self.objective_factory(obs, histories, log_factors)
+        objective = self.objective_factory(obs, histories, log_factors, self.generators)
         solution = optimize(objective, self.solution, self.cem, self.generators)
         self.solution = torch.cat([solution[:, 1:], torch.zeros_like(solution[:, :1])], dim=1)
         return solution[:, 0]
 
 
-def model_objective_factory(world, env_name: str, particles: int, generator: torch.Generator | None) -> ObjectiveFactory:
+def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0) -> ObjectiveFactory:
     reward_fn = envs.env_class(env_name).reward
-    rollout = ModelRollout(world.dynamics, reward_fn, particles, generator)
+    rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass)
 
-    def factory(obs, histories, log_factors):
+    def factory(obs, histories, log_factors, generators):
         z = world.online_context(histories, log_factors)
-        return lambda actions: rollout.returns(obs, actions, z)
+        return lambda actions: rollout.returns(obs, actions, z, generators)
 
     return factory
 
@@ -55,7 +58,7 @@ def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> O
     if not hasattr(cls, "true_step"):
         raise ValueError(f"true_dynamics planning is available for pendulum only, not {env_name!r} (README: Methods)")
     rollout = TrueRollout(cls.true_step, cls.reward, settings)
-    return lambda obs, histories, log_factors: (lambda actions: rollout.returns(obs, actions))
+    return lambda obs, histories, log_factors, generators: (lambda actions: rollout.returns(obs, actions))
 
 
 def run_episodes(env_name: str, settings: Sequence[dict[str, float]], episode_length: int, policy: MPC,

@@ -1,12 +1,12 @@
 """Returns of candidate action sequences under a model: what the CEM objective evaluates.
 
 A rollout is batched over (envs N, population P, particles R): one tensor program per
-horizon step, whatever N is.
+horizon step (per group of envs, where the rows of a pass are bounded).
 """
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, Sequence
 
 import torch
 
@@ -17,12 +17,17 @@ class ModelRollout:
     """Propagate particles through a learned ensemble; particle r uses member r mod E.
 
     `context` (N, context_dim) is fixed over the horizon, computed from each env's history.
+    Env i's sampling noise comes from generators[i], so its returns do not depend on which
+    other envs are planned with it. `rows_per_pass` (0: all at once) bounds the rows of one
+    forward pass by splitting the envs into groups: on a CPU, activations that fit in cache
+    run faster than one huge pass.
     """
 
-    def __init__(self, dynamics, reward_fn: RewardFn, particles: int, generator: torch.Generator | None):
+    def __init__(self, dynamics, reward_fn: RewardFn, particles: int, rows_per_pass: int = 0):
         if particles % dynamics.ensemble_size:
             raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size ({dynamics.ensemble_size})")
-        self.dynamics, self.reward_fn, self.particles, self.generator = dynamics, reward_fn, particles, generator
+        self.dynamics, self.reward_fn, self.particles = dynamics, reward_fn, particles
+        self.rows_per_pass = rows_per_pass
 
     def _to_members(self, x: torch.Tensor) -> torch.Tensor:
         # (N, P, R, d) -> (E, N * P * R/E, d), particle r going to member r % E
@@ -35,17 +40,34 @@ class ModelRollout:
         return x.reshape(e, n, p, self.particles // e, d).permute(1, 2, 3, 0, 4).reshape(n, p, self.particles, d)
 
     @torch.no_grad()
-    def returns(self, obs: torch.Tensor, actions: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
+    def returns(self, obs: torch.Tensor, actions: torch.Tensor, context: torch.Tensor,
+                generators: Sequence[torch.Generator] | None = None) -> torch.Tensor:
+        """Mean return over particles (N, P) of action sequences (N, P, H, A); the mean
+        prediction when no generators are given."""
+        n, p = actions.shape[:2]
+        group = n if self.rows_per_pass <= 0 else max(1, self.rows_per_pass // (p * self.particles))
+        return torch.cat([
+            self._group_returns(obs[i:i + group], actions[i:i + group], context[i:i + group],
+                                None if generators is None else generators[i:i + group])
+            for i in range(0, n, group)
+        ])
+
+    def _group_returns(self, obs, actions, context, generators):
         n, p, horizon, act_dim = actions.shape
-        r = self.particles
+        r, obs_dim = self.particles, obs.shape[-1]
         # Rearranged into member layout once; the horizon loop then runs without copies.
-        state = self._to_members(obs[:, None, None, :].expand(n, p, r, obs.shape[-1]))
+        state = self._to_members(obs[:, None, None, :].expand(n, p, r, obs_dim))
         z = self._to_members(context[:, None, None, :].expand(n, p, r, context.shape[-1]))
         plans = self._to_members(actions[:, :, None].expand(n, p, r, horizon, act_dim).reshape(n, p, r, -1))
         plans = plans.reshape(plans.shape[0], plans.shape[1], horizon, act_dim)
         total = torch.zeros(state.shape[:2], dtype=obs.dtype, device=obs.device)
+        sample = generators is not None and self.dynamics.config.probabilistic
         for h in range(horizon):
-            next_state = self.dynamics.predict_next(state, plans[:, :, h], z, self.generator)
+            noise = None
+            if sample:
+                noise = self._to_members(torch.stack([
+                    torch.randn((p, r, obs_dim), generator=g, dtype=obs.dtype) for g in generators]).to(obs.device))
+            next_state = self.dynamics.predict_next(state, plans[:, :, h], z, noise)
             total += self.reward_fn(state, plans[:, :, h], next_state)
             state = next_state
         return self._from_members(total[..., None], n, p)[..., 0].mean(-1)
@@ -60,7 +82,7 @@ class TrueRollout:
         self.factors = {k: torch.tensor([s[k] for s in settings], dtype=torch.float32) for k in names}
 
     @torch.no_grad()
-    def returns(self, obs, actions, context=None):
+    def returns(self, obs, actions, context=None, generators=None):
         n, p, horizon, _ = actions.shape
         factors = {k: v.to(obs)[:, None] for k, v in self.factors.items()}
         state = obs[:, None, :].expand(n, p, obs.shape[-1])

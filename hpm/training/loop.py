@@ -48,6 +48,7 @@ class TrainConfig:
     dynamics: DynamicsConfig = DynamicsConfig()
     planner: CEMConfig = CEMConfig()
     particles: int = 20
+    rows_per_pass: int = 0
     history_length: int = 10
     iterations: int = 20
     epochs: int = 50
@@ -140,8 +141,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
             chosen = rng.integers(len(config.train_settings), size=config.episodes_per_iteration)
             settings = [config.train_settings[i] for i in chosen]
             seeds = [int(s) for s in rng.integers(2**31, size=len(settings))]
-            policy = MPC(model_objective_factory(world, config.env, config.particles,
-                                                 torch.Generator().manual_seed(seeds[0])),
+            policy = MPC(model_objective_factory(world, config.env, config.particles, config.rows_per_pass),
                          config.planner, act_dim)
             new = run_episodes(config.env, settings, config.episode_length, policy, seeds, config.history_length,
                                split="train-mpc")

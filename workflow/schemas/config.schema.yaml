@@ -116,7 +116,7 @@ properties:
   planner:
     type: object
     additionalProperties: false
-    required: [horizon, population, elites, iterations, alpha, init_var, particles]
+    required: [horizon, population, elites, iterations, alpha, init_var, particles, rows_per_pass]
     properties:
       horizon: {$ref: "#/$defs/positive_int"}
       population: {$ref: "#/$defs/positive_int"}
@@ -125,6 +125,10 @@ properties:
       alpha: {type: number, minimum: 0, exclusiveMaximum: 1}
       init_var: {type: number, exclusiveMinimum: 0}
       particles: {$ref: "#/$defs/positive_int"}
+      rows_per_pass:
+        description: bound on the rows of one model forward pass (envs are grouped); 0 for no bound
+        type: integer
+        minimum: 0
   evaluation:
     type: object
     additionalProperties: false
