@@ -62,6 +62,19 @@ def _prediction(args: argparse.Namespace) -> None:
     _write_csv(table, args.out)
 
 
+def _summary(args: argparse.Namespace) -> None:
+    from hpm.evaluation.summary import gap_closed, load_results, stage_times, summarize_test_returns
+
+    summary = summarize_test_returns(load_results(args.results, args.env))
+    print(summary.to_markdown(index=False, floatfmt=".1f"))
+    methods = set(summary["method"])
+    if {"random", "true_dynamics"} <= methods:
+        for method in sorted(methods - {"random", "true_dynamics"}):
+            print(f"{method}: closes {gap_closed(summary, args.env, method):.0%} of the gap from random to true_dynamics")
+    print()
+    print(stage_times(args.results, args.env).to_markdown(index=False, floatfmt=".1f"))
+
+
 def _write_csv(table, path) -> None:
     from hpm.io import atomic_path
 
@@ -105,6 +118,11 @@ def build_parser() -> argparse.ArgumentParser:
     prediction.add_argument("--out", required=True)
     prediction.add_argument("--threads", type=int, default=1)
     prediction.set_defaults(run=_prediction)
+
+    summary = stages.add_parser("summary", help="test returns per method beside random actions")
+    summary.add_argument("--env", required=True)
+    summary.add_argument("--results", default="results")
+    summary.set_defaults(run=_summary)
     return parser
 
 
@@ -112,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.run(args)
-    except (ValueError, KeyError, RuntimeError) as error:
+    except (ValueError, KeyError, RuntimeError, FileNotFoundError) as error:
         print(f"hpm {args.stage}: error: {error}", file=sys.stderr)
         return 2
     return 0

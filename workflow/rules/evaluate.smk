@@ -36,6 +36,8 @@ rule prediction:
         horizons=" ".join(map(str, config["evaluation"]["prediction_horizons"])),
     log:
         "results/logs/prediction/{env}/{method}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/prediction/{env}/{method}/seed{seed}.tsv"
     threads: 1
     resources:
         mem_mb=4000,

@@ -1,0 +1,64 @@
+"""Test returns per method beside random actions, and how much of the gap a method closes.
+
+Random actions' returns come from the collect stage's test-split episodes (uniform random
+actions in the same test settings); the methods' from their returns.csv files. A method's
+figure is the mean over seeds of its mean test return; the spread is the standard deviation
+of those per-seed means.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hpm.data.episodes import Episodes
+from hpm.settings import setting_id
+
+
+def random_action_returns(files) -> pd.DataFrame:
+    rows = []
+    for data in files:
+        for episode in np.unique(data.episode):
+            rows.append({"env": data.env, "method": "random", "seed": 0, "split": data.split,
+                         "setting": setting_id(data.setting), "episode": int(episode),
+                         "return": float(data.rewards[data.episode == episode].sum())})
+    return pd.DataFrame(rows)
+
+
+def summarize_test_returns(returns: pd.DataFrame) -> pd.DataFrame:
+    """Per (env, method): mean and std over seeds of the mean test return, and the seed count."""
+    test = returns[returns["split"] == "test"]
+    per_seed = test.groupby(["env", "method", "seed"])["return"].mean()
+    summary = per_seed.groupby(["env", "method"]).agg(["mean", "std", "count"])
+    return summary.rename(columns={"mean": "test_return", "std": "spread_over_seeds", "count": "seeds"}).reset_index()
+
+
+def gap_closed(summary: pd.DataFrame, env: str, method: str, lower: str = "random",
+               upper: str = "true_dynamics") -> float:
+    """(method - lower) / (upper - lower) of the mean test returns in one env."""
+    value = summary.set_index(["env", "method"])["test_return"]
+    return float((value[env, method] - value[env, lower]) / (value[env, upper] - value[env, lower]))
+
+
+def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
+    """Every returns.csv of an env plus the random-action returns of its test data."""
+    results_dir = Path(results_dir)
+    tables = [pd.read_csv(p) for p in sorted((results_dir / "eval" / env).glob("*/seed*/returns.csv"))]
+    files = [Episodes.load(p) for p in sorted((results_dir / "data" / env / "test").glob("*.npz"))]
+    if not tables or not files:
+        raise FileNotFoundError(f"no returns.csv or test data for {env!r} under {results_dir}")
+    return pd.concat(tables + [random_action_returns(files)], ignore_index=True)
+
+
+def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
+    """Per stage: jobs, total and mean wall seconds, from Snakemake's benchmark files of an env."""
+    rows = []
+    for path in sorted(Path(results_dir, "benchmarks").glob(f"*/{env}/**/*.tsv")):
+        stage = path.relative_to(Path(results_dir, "benchmarks")).parts[0]
+        rows.append({"stage": stage, "seconds": float(pd.read_csv(path, sep="\t")["s"].iloc[0])})
+    if not rows:
+        raise FileNotFoundError(f"no benchmark files for {env!r} under {results_dir}/benchmarks")
+    table = pd.DataFrame(rows).groupby("stage")["seconds"].agg(jobs="count", total_s="sum", mean_s="mean")
+    return table.reset_index()

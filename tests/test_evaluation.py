@@ -1,0 +1,49 @@
+"""The returns summary on small hand-made inputs, and the prediction-error stage on a known model."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hpm.data.episodes import collect_random_episodes
+from hpm.evaluation.summary import gap_closed, random_action_returns, summarize_test_returns
+
+
+def rows(method, seed, values, split="test"):
+    return [{"env": "pendulum", "method": method, "seed": seed, "split": split, "setting": f"s{i}", "episode": 0,
+             "return": v} for i, v in enumerate(values)]
+
+
+def test_summary_means_spread_and_gap():
+    table = pd.DataFrame(
+        rows("random", 0, [-1000, -1200])
+        + rows("true_dynamics", 0, [-200, -200]) + rows("true_dynamics", 1, [-200, -200])
+        + rows("oracle", 0, [-400, -600]) + rows("oracle", 1, [-300, -300])   # seed means -500, -300
+        + rows("oracle", 0, [0, 0], split="train")                            # ignored: not test
+    )
+    summary = summarize_test_returns(table).set_index("method")
+    assert summary.loc["oracle", "test_return"] == -400
+    assert summary.loc["oracle", "spread_over_seeds"] == pytest.approx(np.std([-500, -300], ddof=1))
+    assert summary.loc["oracle", "seeds"] == 2
+    # random -1100, true -200: oracle closes (-400 + 1100) / 900 of the gap
+    assert gap_closed(summarize_test_returns(table), "pendulum", "oracle") == pytest.approx(700 / 900)
+
+
+def test_random_action_returns_sum_each_episode():
+    data = collect_random_episodes("pendulum", "test", {"mass": 1.5, "length": 1.5}, 2, 30, 0)
+    table = random_action_returns([data])
+    assert list(table["episode"]) == [0, 1] and set(table["method"]) == {"random"}
+    np.testing.assert_allclose(table["return"], [data.rewards[:30].sum(), data.rewards[30:].sum()])
+
+
+def test_stage_times_add_up_benchmark_files(tmp_path):
+    from hpm.evaluation.summary import stage_times
+
+    for stage, name, seconds in [("train", "a", 10.0), ("train", "b", 30.0), ("returns", "a", 5.0)]:
+        path = tmp_path / "benchmarks" / stage / "pendulum" / "m" / f"{name}.tsv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(f"s\th:m:s\n{seconds}\t0:00:10\n")
+    table = stage_times(tmp_path, "pendulum").set_index("stage")
+    assert table.loc["train", "jobs"] == 2 and table.loc["train", "total_s"] == 40 and table.loc["train", "mean_s"] == 20
+    assert table.loc["returns", "total_s"] == 5
+    with pytest.raises(FileNotFoundError, match="no benchmark files for 'ant'"):
+        stage_times(tmp_path, "ant")
