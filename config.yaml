@@ -35,13 +35,24 @@ collect:
     heldout: 1
     test: 2
 
-# Which entries of the method table run. Variants are entries (kind + options).
-methods: [vanilla, oracle, true_dynamics]
+# Which entries of the method table run. Variants are entries (kind + options); an entry's
+# `envs` limits it to some envs (the paper ran its ablations on pendulum and halfcheetah).
+methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, hpm_k4, hpm_k5, hpm_euclidean]
 method_table:
   vanilla: {kind: vanilla}              # no context
   oracle: {kind: oracle}                # z = log of the true scale factors
   context: {kind: context, context_dim: 10}  # encoder trained by the prediction loss alone
   true_dynamics: {kind: true_dynamics}  # plans in the true simulator (pendulum only)
+  cadm: {kind: cadm}                    # + backward model (baselines.md)
+  tmcl: {kind: tmcl}                    # 3 heads, winner-takes-all, no adaptation
+  ria: {kind: ria}                      # relational intervention among z
+  hpm: {kind: hpm, top_k: 3}            # the paper's method, k = 3 (section 4.1)
+  # Figure 5: sensitivity to k (pendulum) and the similarity measure (pendulum, halfcheetah)
+  hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum]}
+  hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum]}
+  hpm_k4: {kind: hpm, top_k: 4, envs: [pendulum]}
+  hpm_k5: {kind: hpm, top_k: 5, envs: [pendulum]}
+  hpm_euclidean: {kind: hpm, similarity: euclidean, envs: [pendulum, halfcheetah]}
 
 model:                  # baselines.md: 4 x 200 swish, probabilistic ensemble of 5
   hidden: 200
@@ -54,7 +65,9 @@ model:                  # baselines.md: 4 x 200 swish, probabilistic ensemble of
 training:               # RIA's budget (HPM builds on RIA): 20 iterations x 50 epochs
   iterations: 20
   epochs: 50
-  batch_size: 256
+  batch_size: 256       # transitions per ensemble member and step
+  segment_length: 5     # steps that share one z (T-MCL, RIA)
+  segments_per_trajectory: 4
   learning_rate: 0.001
   weight_decay: 0.0
   episodes_per_iteration: 10
@@ -74,3 +87,4 @@ evaluation:
   episodes_per_setting: 10        # MPC episodes per setting (the baselines: 10)
   return_splits: [test, train]    # settings that get return episodes
   prediction_horizons: [1, 5, 10, 20]
+  embedding_stride: 5             # z of every 5th held-out step is clustered

@@ -47,19 +47,45 @@ def _returns(args: argparse.Namespace) -> None:
     _write_csv(table, args.out)
 
 
-def _prediction(args: argparse.Namespace) -> None:
+def _model_on_heldout_data(args: argparse.Namespace):
+    """The trained world model, its config, and the held-out episodes of both splits."""
     import torch
 
     from hpm.data.episodes import Episodes
-    from hpm.evaluation.prediction import evaluate_prediction
     from hpm.training.loop import load_world
 
     torch.set_num_threads(args.threads)
     world, config = load_world(args.model)
     splits = {"train": [Episodes.load(p) for p in args.train_data], "test": [Episodes.load(p) for p in args.test_data]}
+    return world, config, splits
+
+
+def _prediction(args: argparse.Namespace) -> None:
+    from hpm.evaluation.prediction import evaluate_prediction
+
+    world, config, splits = _model_on_heldout_data(args)
     table = evaluate_prediction(config.env, config.method, config.seed, world, splits, args.horizons,
                                 config.history_length)
     _write_csv(table, args.out)
+
+
+def _embeddings(args: argparse.Namespace) -> None:
+    from hpm.evaluation.embeddings import evaluate_embeddings
+
+    world, config, splits = _model_on_heldout_data(args)
+    table = evaluate_embeddings(config.env, config.method, config.seed, world, splits, config.history_length,
+                                args.stride)
+    _write_csv(table, args.out)
+
+
+def _clustering(args: argparse.Namespace) -> None:
+    import pandas as pd
+
+    from hpm.evaluation.clustering import evaluate_clustering
+
+    scores, coordinates = evaluate_clustering(pd.read_csv(args.embeddings), seed=args.seed)
+    _write_csv(coordinates, args.pca_out)
+    _write_csv(scores, args.out)  # last: the rule's first output appears only when both are written
 
 
 def _summary(args: argparse.Namespace) -> None:
@@ -118,6 +144,22 @@ def build_parser() -> argparse.ArgumentParser:
     prediction.add_argument("--out", required=True)
     prediction.add_argument("--threads", type=int, default=1)
     prediction.set_defaults(run=_prediction)
+
+    embeddings = stages.add_parser("embeddings", help="the learned z on held-out episodes")
+    embeddings.add_argument("--model", required=True)
+    embeddings.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
+    embeddings.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
+    embeddings.add_argument("--stride", type=int, required=True, help="steps between embedded steps")
+    embeddings.add_argument("--out", required=True)
+    embeddings.add_argument("--threads", type=int, default=1)
+    embeddings.set_defaults(run=_embeddings)
+
+    clustering = stages.add_parser("clustering", help="k-means scores (ARI, AMI, V-measure) and PCA of z")
+    clustering.add_argument("--embeddings", required=True)
+    clustering.add_argument("--seed", type=int, default=0, help="k-means seed")
+    clustering.add_argument("--out", required=True, help="scores CSV")
+    clustering.add_argument("--pca-out", required=True, help="PCA coordinates CSV")
+    clustering.set_defaults(run=_clustering)
 
     summary = stages.add_parser("summary", help="test returns per method beside random actions")
     summary.add_argument("--env", required=True)

@@ -42,6 +42,14 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
+    from hpm.methods import METHOD_KINDS
+
+    for name, entry in config["method_table"].items():
+        allowed = METHOD_KINDS[entry["kind"]].defaults
+        for option in entry:
+            if option not in ("kind", "envs") and option not in allowed:
+                raise ConfigError(f"invalid config: config key 'method_table.{name}.{option}': kind {entry['kind']!r} "
+                                  f"has no option {option!r} (its options: {', '.join(allowed) or 'none'})")
     planner, model = config["planner"], config["model"]
     if planner["elites"] > planner["population"]:
         raise ConfigError(f"invalid config: config key 'planner.elites': {planner['elites']} exceeds "

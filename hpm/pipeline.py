@@ -28,15 +28,27 @@ def data_files(config: Mapping, env: str, split: str) -> list[str]:
 
 
 def method_entry(config: Mapping, method: str) -> dict[str, Any]:
-    return dict(config["method_table"][method])
+    """The method table's entry: kind and options (without `envs`, which only the workflow reads)."""
+    entry = dict(config["method_table"][method])
+    entry.pop("envs", None)
+    return entry
 
 
 def learns_model(config: Mapping, method: str) -> bool:
     return METHOD_KINDS[method_entry(config, method)["kind"]].learns_model
 
 
+def has_embedding(config: Mapping, method: str) -> bool:
+    """Whether the method learns a z that the embeddings and clustering stages score."""
+    cls = METHOD_KINDS[method_entry(config, method)["kind"]]
+    return cls.learns_model and cls.has_embedding
+
+
 def method_applies(config: Mapping, env: str, method: str) -> bool:
-    """true_dynamics needs a torch simulator of the env; only pendulum has one (README: Methods)."""
+    """An entry's `envs` limits where it runs; true_dynamics needs a torch simulator of the env,
+    and only pendulum has one (README: Methods)."""
+    if env not in config["method_table"][method].get("envs", [env]):
+        return False
     if method_entry(config, method)["kind"] == "true_dynamics":
         return hasattr(envs.env_class(env), "true_step")
     return True

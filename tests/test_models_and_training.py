@@ -123,7 +123,7 @@ def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
 
 def test_context_encoder_is_trained_by_the_prediction_loss(initial_data):
     config = tiny_config(method="context", method_kind="context", method_options={"context_dim": 4})
-    world = loop.build_world(config, 3, 1)
+    world = loop.build_world(config, 3, 1, 4)
     before = [p.detach().clone() for p in world.method.encoder.parameters()]
     optimizer = torch.optim.Adam(world.parameters(), lr=1e-3)
     loop.fit(world, optimizer, TransitionSet.from_episodes(initial_data, 10), config, np.random.default_rng(0))

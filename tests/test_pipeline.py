@@ -47,9 +47,11 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     assert listed == expected
     dry = snakemake(tmp_path, "-n", "all")
     assert f"collect          {len(expected)}" in dry.stdout
-    # 3 learned reference methods x 6 envs train and predict; true_dynamics plans for pendulum only
-    assert "train            18" in dry.stdout and "prediction       18" in dry.stdout
-    assert "returns          19" in dry.stdout
+    # 6 learned methods x 6 envs train and predict, plus hpm_k1 (pendulum) and hpm_euclidean
+    # (pendulum, halfcheetah); true_dynamics plans for pendulum only; all but vanilla are clustered
+    assert "train            39" in dry.stdout and "prediction       39" in dry.stdout
+    assert "returns          40" in dry.stdout
+    assert "embeddings       33" in dry.stdout and "clustering       33" in dry.stdout
     assert not (tmp_path / "results").exists()
 
 
@@ -66,19 +68,39 @@ def test_smoke_run_writes_valid_data(smoke_run):
     assert "Nothing to be done" in snakemake(smoke_run, "-n", "all").stdout
 
 
-def test_smoke_run_trains_and_evaluates_the_reference_methods(smoke_run):
+LEARNED = ("vanilla", "oracle", "cadm", "tmcl", "ria", "hpm")
+VARIANTS = {("pendulum", "hpm_k1"), ("pendulum", "hpm_euclidean"), ("halfcheetah", "hpm_euclidean")}
+
+
+def test_smoke_run_trains_and_evaluates_every_method(smoke_run):
     _, config = expected_data_files()
     returns = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("returns.csv"))
     runs = set(returns.groupby(["env", "method"]).groups)
-    assert runs == {(env, m) for env in config["envs"] for m in ("vanilla", "oracle", "context")} | {("pendulum", "true_dynamics")}
+    learned = {(env, m) for env in config["envs"] for m in LEARNED} | VARIANTS
+    assert runs == learned | {("pendulum", "true_dynamics")}
     assert (returns.groupby(["env", "method"]).size() == 4).all()  # (2 test + 2 train settings) x 1 episode
     assert returns["return"].notna().all()
     prediction = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("prediction.csv"))
-    assert set(prediction["method"]) == {"vanilla", "oracle", "context"}
+    assert set(prediction.groupby(["env", "method"]).groups) == learned
     assert (prediction.groupby(["env", "method"]).size() == 2 * 2 * 2).all()  # splits x settings x horizons
     assert (prediction["mse"] >= 0).all() and set(prediction["horizon"]) == {1, 5}
     log = pd.read_csv(smoke_run / "results/runs/halfcheetah/oracle/seed0/log.csv")
     assert list(log["iteration"]) == [0, 1] and {"loss_prediction", "train_return", "wall_time_s"} <= set(log.columns)
+    log = pd.read_csv(smoke_run / "results/runs/ant/hpm/seed0/log.csv")
+    assert {"loss_relation_trajectory", "loss_relation_environment", "loss_relation_z"} <= set(log.columns)
+
+
+def test_smoke_run_clusters_every_learned_context(smoke_run):
+    scores = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("clustering.csv"))
+    clustered = {(env, m) for env, m in scores.groupby(["env", "method"]).groups}
+    _, config = expected_data_files()
+    assert clustered == {(env, m) for env in config["envs"] for m in LEARNED if m != "vanilla"} | VARIANTS
+    assert set(scores["split"]) == {"train", "test"} and (scores["settings"] == 2).all()
+    assert scores[["ari", "ami", "v_measure"]].notna().all().all()
+    # the oracle's z is the true setting: perfect clusters
+    assert (scores.loc[scores["method"] == "oracle", "ari"] == 1.0).all()
+    pca = pd.read_csv(smoke_run / "results/eval/pendulum/hpm/seed0/pca.csv")
+    assert {"pc1", "pc2", "setting", "split"} <= set(pca.columns) and pca[["pc1", "pc2"]].notna().all().all()
 
 
 def test_single_setting_reruns_alone(smoke_run):

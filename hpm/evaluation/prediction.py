@@ -28,7 +28,7 @@ def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int],
 
     for data in files:
         ts = TransitionSet.from_episodes([data], history_length)
-        z = world.online_context(ts.histories, ts.log_factors)
+        z = world.online_context(ts.observations, ts.histories, ts.log_factors)
         state = ts.observations
         errors = {}
         for h in range(1, max(horizons) + 1):

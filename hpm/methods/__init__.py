@@ -5,17 +5,23 @@ from __future__ import annotations
 from typing import Any
 
 from hpm.methods.base import Batch, Dims, Method
+from hpm.methods.cadm import CaDM
+from hpm.methods.hpm import HPM
 from hpm.methods.reference import Oracle, PredictionContext, TrueDynamics, Vanilla
+from hpm.methods.ria import RIA
+from hpm.methods.tmcl import TMCL
 
-METHOD_KINDS: dict[str, type[Method]] = {cls.kind: cls for cls in (Vanilla, Oracle, PredictionContext, TrueDynamics)}
+METHOD_KINDS: dict[str, type[Method]] = {
+    cls.kind: cls for cls in (Vanilla, Oracle, PredictionContext, TrueDynamics, HPM, RIA, CaDM, TMCL)
+}
 
 
-def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None) -> Method:
+def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None, dynamics_config=None) -> Method:
     try:
         cls = METHOD_KINDS[kind]
     except KeyError:
         raise ValueError(f"unknown method kind {kind!r}; known kinds: {', '.join(METHOD_KINDS)}") from None
-    return cls(dims, options or {})
+    return cls(dims, options or {}, dynamics_config)
 
 
 __all__ = ["Batch", "Dims", "METHOD_KINDS", "Method", "build_method"]

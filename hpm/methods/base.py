@@ -3,9 +3,16 @@
 A method is an nn.Module that owns its context machinery (an encoder, prototypes, heads).
 The shared dynamics model, training loop, planner and evaluation see only this interface:
 
-    context_dim                    size of z (0: no context)
-    context(histories, log_factors) -> z   (..., context_dim) from normalised histories
-    loss(dynamics, batch) -> {"total": ..., <named terms>: ...}
+    context_dim                         size of the context the dynamics model takes (0: none)
+    context(histories, log_factors)     z (..., context_dim) from normalised histories
+    loss(dynamics, batch)               {"total": ..., <named terms>: ...}
+    online_context(world, obs, raw_histories, log_factors)
+                                        the context the planner uses (default: context())
+    embedding(world, obs, raw_histories, log_factors)
+                                        the z that is clustered (default: online_context())
+    prepare_fit(iteration, data)        called before each fit (normalisers, schedules)
+
+Options come from the config's method table; `defaults` names every option a kind takes.
 """
 
 from __future__ import annotations
@@ -23,39 +30,100 @@ class Dims:
     act_dim: int
     n_params: int
     history_length: int
+    num_trajectories: int = 0  # trajectories a training run will have in all (HPM's prototypes)
 
 
 @dataclass
 class Batch:
-    """A minibatch per ensemble member: every tensor is (E, B, ...)."""
+    """Segments per ensemble member: S segments of F consecutive steps of one trajectory.
+
+    obs, actions, next_obs: (E, S, F, .); histories (normalised) and log_factors at each
+    segment's first step: (E, S, K, .) and (E, S, n_params); trajectory: (E, S). One z per
+    segment serves its F steps, as in the baselines.
+    """
 
     obs: torch.Tensor
     actions: torch.Tensor
     next_obs: torch.Tensor
-    histories: torch.Tensor  # normalised
+    histories: torch.Tensor
     log_factors: torch.Tensor
     trajectory: torch.Tensor
+
+    @property
+    def segment_length(self) -> int:
+        return self.obs.shape[2]
+
+    def steps(self, x: torch.Tensor) -> torch.Tensor:
+        """(E, S, F, d) -> (E, S * F, d)."""
+        return x.flatten(1, 2)
+
+    def per_step(self, z: torch.Tensor) -> torch.Tensor:
+        """A per-segment tensor (E, S, d) repeated over the segment's steps: (E, S * F, d)."""
+        return z[:, :, None].expand(-1, -1, self.segment_length, -1).flatten(1, 2)
 
 
 class Method(nn.Module):
     kind: ClassVar[str]
     learns_model: ClassVar[bool] = True
+    has_embedding: ClassVar[bool] = True  # a z worth clustering
+    defaults: ClassVar[dict[str, Any]] = {}
 
-    def __init__(self, dims: Dims, options: dict[str, Any]):
+    def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
         super().__init__()
+        unknown = sorted(set(options) - set(self.defaults))
+        if unknown:
+            raise ValueError(f"method kind {self.kind!r} has no option(s) {', '.join(unknown)}; "
+                             f"its options: {', '.join(self.defaults) or 'none'}")
         self.dims = dims
+        self.options = {**self.defaults, **options}
 
     @property
     def context_dim(self) -> int:
         raise NotImplementedError
 
+    @property
+    def prediction_heads(self) -> int:
+        return 1
+
     def context(self, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
 
+    def online_context(self, world, obs: torch.Tensor, raw_histories: torch.Tensor,
+                       log_factors: torch.Tensor) -> torch.Tensor:
+        return self.context(world.normalize_history(raw_histories), log_factors)
+
+    def embedding(self, world, obs, raw_histories, log_factors) -> torch.Tensor:
+        return self.online_context(world, obs, raw_histories, log_factors)
+
+    def prepare_fit(self, iteration: int, data) -> None:
+        pass
+
     def prediction_loss(self, dynamics, batch: Batch, z: torch.Tensor) -> torch.Tensor:
-        return dynamics.loss(batch.obs, batch.actions, z, batch.next_obs).sum()
+        """Eq. 4 summed over members, with one z (E, S, d) per segment."""
+        return dynamics.loss(batch.steps(batch.obs), batch.steps(batch.actions), batch.per_step(z),
+                             batch.steps(batch.next_obs)).sum()
 
     def loss(self, dynamics, batch: Batch) -> dict[str, torch.Tensor]:
         """Default: the prediction loss alone (Eq. 4), through z into the context machinery."""
         prediction = self.prediction_loss(dynamics, batch, self.context(batch.histories, batch.log_factors))
         return {"total": prediction, "prediction": prediction}
+
+
+class EncoderMethod(Method):
+    """A method whose z comes from a context encoder over the history (options context_dim,
+    encoder_hidden; baselines.md: 256-128-64 ReLU -> 10)."""
+
+    defaults: ClassVar[dict[str, Any]] = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
+
+    def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
+        super().__init__(dims, options, dynamics_config)
+        from hpm.models.context import ContextEncoder  # models.world imports this module
+
+        self.encoder = ContextEncoder.for_dims(dims, self.options)
+
+    @property
+    def context_dim(self) -> int:
+        return self.encoder.context_dim
+
+    def context(self, histories, log_factors):
+        return self.encoder(histories)

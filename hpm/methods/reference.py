@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import torch
 
-from hpm.methods.base import Method
-from hpm.models.context import ContextEncoder
+from hpm.methods.base import EncoderMethod, Method
 
 
 class Vanilla(Method):
     """No context: one model for every setting."""
 
     kind = "vanilla"
+    has_embedding = False
 
     @property
     def context_dim(self):
@@ -34,22 +34,10 @@ class Oracle(Method):
         return log_factors
 
 
-class PredictionContext(Method):
+class PredictionContext(EncoderMethod):
     """A context encoder over the history, trained by the prediction loss alone."""
 
     kind = "context"
-
-    def __init__(self, dims, options):
-        super().__init__(dims, options)
-        self.encoder = ContextEncoder(dims.history_length, dims.obs_dim + dims.act_dim,
-                                      int(options.get("context_dim", 10)), tuple(options.get("encoder_hidden", (256, 128, 64))))
-
-    @property
-    def context_dim(self):
-        return self.encoder.net[-1].out_features
-
-    def context(self, histories, log_factors):
-        return self.encoder(histories)
 
 
 class TrueDynamics(Method):
@@ -57,6 +45,7 @@ class TrueDynamics(Method):
 
     kind = "true_dynamics"
     learns_model = False
+    has_embedding = False
 
     @property
     def context_dim(self):

@@ -13,6 +13,13 @@ class ContextEncoder(nn.Module):
                  activation_name: str = "relu"):
         super().__init__()
         self.net = mlp(history_length * pair_dim, list(hidden), context_dim, activation_name)
+        self.context_dim = context_dim
+
+    @classmethod
+    def for_dims(cls, dims, options) -> "ContextEncoder":
+        """The encoder a method's options ask for (context_dim, encoder_hidden)."""
+        return cls(dims.history_length, dims.obs_dim + dims.act_dim, int(options["context_dim"]),
+                   tuple(options["encoder_hidden"]))
 
     def forward(self, histories: torch.Tensor) -> torch.Tensor:
         """(..., K, pair_dim) normalised histories -> (..., context_dim)."""

@@ -47,12 +47,20 @@ class DynamicsConfig:
 
 
 class DynamicsModel(nn.Module):
-    def __init__(self, obs_dim: int, act_dim: int, context_dim: int, config: DynamicsConfig):
+    """`heads` > 1 gives several prediction heads over one trunk (TMCL): then the last `heads`
+    columns of the context are head weights (one-hot: pick a head) and the rest is the z fed
+    to the trunk, so the planner and the evaluation pass one context tensor either way."""
+
+    def __init__(self, obs_dim: int, act_dim: int, context_dim: int, config: DynamicsConfig, heads: int = 1):
         super().__init__()
+        if heads > 1 and context_dim < heads:
+            raise ValueError(f"a {heads}-head model needs the context's last {heads} columns as head weights")
         self.obs_dim, self.act_dim, self.context_dim, self.config = obs_dim, act_dim, context_dim, config
-        out = 2 * obs_dim if config.probabilistic else obs_dim
-        self.net = EnsembleMLP(config.ensemble_size, obs_dim + act_dim + context_dim, out, config.hidden,
-                               config.layers, config.activation)
+        self.heads = heads
+        self.out_per_head = 2 * obs_dim if config.probabilistic else obs_dim
+        trunk_context = context_dim - heads if heads > 1 else context_dim
+        self.net = EnsembleMLP(config.ensemble_size, obs_dim + act_dim + trunk_context, self.out_per_head * heads,
+                               config.hidden, config.layers, config.activation)
         self.obs_normalizer = Normalizer(obs_dim)
         self.delta_normalizer = Normalizer(obs_dim)
         if config.probabilistic:
@@ -67,10 +75,7 @@ class DynamicsModel(nn.Module):
         self.obs_normalizer.fit(observations)
         self.delta_normalizer.fit(next_observations - observations)
 
-    def forward(self, obs: torch.Tensor, action: torch.Tensor, context: torch.Tensor):
-        """Inputs (E, B, .) -> normalised-delta mean (E, B, obs_dim) and log-variance (or None)."""
-        x = torch.cat([self.obs_normalizer.normalize(obs), action, context], dim=-1)
-        out = self.net(x)
+    def _heads_output(self, out: torch.Tensor):
         if not self.config.probabilistic:
             return out, None
         mean, logvar = out.split(self.obs_dim, dim=-1)
@@ -78,15 +83,42 @@ class DynamicsModel(nn.Module):
         logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
         return mean, logvar
 
+    def head_outputs(self, obs: torch.Tensor, action: torch.Tensor, z: torch.Tensor):
+        """Every head's mean and log-variance (E, B, heads, obs_dim), from the trunk's z (no head weights)."""
+        out = self.net(torch.cat([self.obs_normalizer.normalize(obs), action, z], dim=-1))
+        return self._heads_output(out.unflatten(-1, (self.heads, self.out_per_head)))
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor, context: torch.Tensor):
+        """Inputs (E, B, .) -> normalised-delta mean (E, B, obs_dim) and log-variance (or None)."""
+        if self.heads > 1:
+            z, head_weights = context.split([self.context_dim - self.heads, self.heads], dim=-1)
+            mean, logvar = self.head_outputs(obs, action, z)
+            mean = (mean * head_weights[..., None]).sum(-2)
+            return mean, None if logvar is None else (logvar * head_weights[..., None]).sum(-2)
+        x = torch.cat([self.obs_normalizer.normalize(obs), action, context], dim=-1)
+        return self._heads_output(self.net(x))
+
+    def normalized_target(self, obs: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+        return self.delta_normalizer.normalize(next_obs - obs)
+
+    def sample_losses(self, mean, logvar, target) -> torch.Tensor:
+        """Per-sample prediction loss (mean over state dims), without the bound penalty:
+        the Gaussian NLL up to constants, or the squared error (Eq. 4)."""
+        if logvar is None:
+            return ((mean - target) ** 2).mean(-1)
+        return ((mean - target) ** 2 * torch.exp(-logvar) + logvar).mean(-1)
+
+    def bound_penalty(self) -> torch.Tensor:
+        """The soft log-variance bounds' penalty, shared by the members (0 for a deterministic model)."""
+        if not self.config.probabilistic:
+            return torch.zeros(())
+        return self.config.logvar_bound_weight * (self.max_logvar.sum() - self.min_logvar.sum())
+
     def loss(self, obs, action, context, next_obs) -> torch.Tensor:
         """Per-member prediction loss (E,): Gaussian NLL with bound penalty, or MSE (Eq. 4)."""
-        target = self.delta_normalizer.normalize(next_obs - obs)
         mean, logvar = self(obs, action, context)
-        if logvar is None:
-            return ((mean - target) ** 2).mean(dim=(1, 2))
-        nll = ((mean - target) ** 2 * torch.exp(-logvar) + logvar).mean(dim=(1, 2))
-        bound = self.config.logvar_bound_weight * (self.max_logvar.sum() - self.min_logvar.sum())
-        return nll + bound / self.ensemble_size
+        per_sample = self.sample_losses(mean, logvar, self.normalized_target(obs, next_obs))
+        return per_sample.flatten(1).mean(1) + self.bound_penalty() / self.ensemble_size
 
     def predict_next(self, obs, action, context, noise: torch.Tensor | None = None) -> torch.Tensor:
         """Next observations (E, B, obs_dim): the mean, or a sample when standard-normal `noise`

@@ -47,7 +47,7 @@ def model_objective_factory(world, env_name: str, particles: int, rows_per_pass:
     rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass)
 
     def factory(obs, histories, log_factors, generators):
-        z = world.online_context(histories, log_factors)
+        z = world.online_context(obs, histories, log_factors)
         return lambda actions: rollout.returns(obs, actions, z, generators)
 
     return factory

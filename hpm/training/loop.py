@@ -52,7 +52,9 @@ class TrainConfig:
     history_length: int = 10
     iterations: int = 20
     epochs: int = 50
-    batch_size: int = 256
+    batch_size: int = 256  # transitions per ensemble member and step
+    segment_length: int = 5  # F: consecutive steps that share one z (baselines.md: T-MCL and RIA use 5)
+    segments_per_trajectory: int = 4  # segments a batch draws from each trajectory it picks
     learning_rate: float = 1e-3
     weight_decay: float = 0.0
     episodes_per_iteration: int = 10
@@ -68,27 +70,56 @@ class TrainConfig:
         return cls(**d)
 
 
-def build_world(config: TrainConfig, obs_dim: int, act_dim: int) -> WorldModel:
-    dims = Dims(obs_dim, act_dim, len(envs.parameters(config.env)), config.history_length)
+def build_world(config: TrainConfig, obs_dim: int, act_dim: int, num_trajectories: int) -> WorldModel:
+    dims = Dims(obs_dim, act_dim, len(envs.parameters(config.env)), config.history_length, num_trajectories)
     torch.manual_seed(derive_seed(config.base_seed, "init", config.env, config.method, config.seed))
     return WorldModel(dims, config.method_kind, config.method_options, config.dynamics)
 
 
+class SegmentSampler:
+    """Minibatches of trajectory segments, drawn independently per ensemble member (a
+    bootstrap): pick trajectories uniformly, then `segments_per_trajectory` segments of
+    `segment_length` steps within each, so that every batch holds several z of the same
+    trajectory (the positives of the relational losses)."""
+
+    def __init__(self, data: TransitionSet, config: TrainConfig, ensemble_size: int):
+        trajectory = data.trajectory.numpy()
+        starts = np.flatnonzero(np.r_[True, trajectory[1:] != trajectory[:-1]])
+        lengths = np.diff(np.r_[starts, len(trajectory)])
+        self.segment_length = min(config.segment_length, int(lengths.max()))
+        usable = lengths >= self.segment_length
+        self.starts, self.anchors = starts[usable], lengths[usable] - self.segment_length + 1
+        self.per_trajectory = config.segments_per_trajectory
+        segments = max(1, min(config.batch_size, len(data)) // self.segment_length)
+        self.trajectories_per_batch = max(1, segments // self.per_trajectory)
+        self.ensemble_size = ensemble_size
+        self.steps_per_epoch = max(1, len(data) // (self.trajectories_per_batch * self.per_trajectory
+                                                    * self.segment_length))
+
+    def sample(self, rng: np.random.Generator) -> torch.Tensor:
+        """Step indices (E, S, F) of one minibatch."""
+        shape = (self.ensemble_size, self.trajectories_per_batch)
+        chosen = rng.integers(len(self.starts), size=shape)
+        offsets = (rng.random(shape + (self.per_trajectory,)) * self.anchors[chosen][..., None]).astype(np.int64)
+        anchors = (self.starts[chosen][..., None] + offsets).reshape(self.ensemble_size, -1)
+        return torch.as_tensor(anchors[..., None] + np.arange(self.segment_length))
+
+
 def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet, config: TrainConfig,
-        rng: np.random.Generator) -> dict[str, float]:
-    """`epochs` passes over bootstrapped data (one resample per ensemble member); mean losses of the last epoch."""
+        rng: np.random.Generator, iteration: int = 0) -> dict[str, float]:
+    """`epochs` x (transitions / batch) steps on segment minibatches; mean losses of the last epoch."""
     world.dynamics.fit_normalizers(data.observations, data.next_observations)
+    world.method.prepare_fit(iteration, data)
     histories = world.normalize_history(data.histories)
-    e, n = world.dynamics.ensemble_size, len(data)
-    batch_size = min(config.batch_size, n)
+    sampler = SegmentSampler(data, config, world.dynamics.ensemble_size)
     last: dict[str, list[float]] = {}
     for epoch in range(config.epochs):
-        order = torch.as_tensor(rng.integers(0, n, size=(e, n)))  # bootstrap per member
         last = {}
-        for start in range(0, n - batch_size + 1, batch_size):
-            index = order[:, start:start + batch_size]
+        for _ in range(sampler.steps_per_epoch):
+            index = sampler.sample(rng)
+            first = index[..., 0]
             batch = Batch(data.observations[index], data.actions[index], data.next_observations[index],
-                          histories[index], data.log_factors[index], data.trajectory[index])
+                          histories[first], data.log_factors[first], data.trajectory[first])
             losses = world.method.loss(world.dynamics, batch)
             if not torch.isfinite(losses["total"]):
                 raise TrainingError(f"{config.env}/{config.method}/seed{config.seed}: loss diverged "
@@ -116,7 +147,8 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     run_dir = Path(run_dir)
     checkpoint_path = run_dir / "checkpoint" / "last.pt"
     obs_dim, act_dim = initial_data[0].observations.shape[1], initial_data[0].actions.shape[1]
-    world = build_world(config, obs_dim, act_dim)
+    trajectories = sum(e.num_episodes for e in initial_data) + (config.iterations - 1) * config.episodes_per_iteration
+    world = build_world(config, obs_dim, act_dim, trajectories)
     optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
     collected: list[Episodes] = []
     log_rows: list[dict[str, Any]] = []
@@ -150,7 +182,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
         data = TransitionSet.from_episodes(list(initial_data) + collected, config.history_length)
         fit_rng = np.random.default_rng(derive_seed(config.base_seed, "fit", config.env, config.method,
                                                     config.seed, iteration))
-        losses = fit(world, optimizer, data, config, fit_rng)
+        losses = fit(world, optimizer, data, config, fit_rng, iteration)
         log_rows.append({"iteration": iteration, "transitions": len(data), "train_return": train_return, **losses,
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))

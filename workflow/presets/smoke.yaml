@@ -17,7 +17,7 @@ collect:
     train: 2
     heldout: 1
     test: 1
-methods: [vanilla, oracle, context, true_dynamics]
+methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
 model:
   hidden: 32
   layers: 2
@@ -26,6 +26,7 @@ training:
   iterations: 2
   epochs: 2
   batch_size: 32
+  segments_per_trajectory: 2
   episodes_per_iteration: 2
 planner:
   horizon: 5

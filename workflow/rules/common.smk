@@ -34,4 +34,6 @@ def evaluation_outputs():
         outputs.append(f"{pipeline.eval_dir(env, method, seed)}/returns.csv")
         if pipeline.learns_model(config, method):
             outputs.append(f"{pipeline.eval_dir(env, method, seed)}/prediction.csv")
+        if pipeline.has_embedding(config, method):
+            outputs.append(f"{pipeline.eval_dir(env, method, seed)}/clustering.csv")
     return outputs

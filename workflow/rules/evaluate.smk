@@ -46,3 +46,45 @@ rule prediction:
         "{PYTHON} -m hpm prediction --model {input.model} --train-data {input.heldout}"
         " --test-data {input.test} --horizons {params.horizons} --out {output}"
         " --threads {threads} > {log} 2>&1"
+
+
+rule embeddings:
+    """The learned z on held-out episodes of the training and test settings."""
+    input:
+        model="results/runs/{env}/{method}/seed{seed}/model.pt",
+        heldout=lambda w: pipeline.data_files(config, w.env, "heldout"),
+        test=lambda w: pipeline.data_files(config, w.env, "test"),
+    output:
+        "results/eval/{env}/{method}/seed{seed}/embeddings.csv",
+    params:
+        stride=config["evaluation"]["embedding_stride"],
+    log:
+        "results/logs/embeddings/{env}/{method}/seed{seed}.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "{PYTHON} -m hpm embeddings --model {input.model} --train-data {input.heldout}"
+        " --test-data {input.test} --stride {params.stride} --out {output}"
+        " --threads {threads} > {log} 2>&1"
+
+
+rule clustering:
+    """k-means on z against the true settings (ARI, AMI, V-measure) and 2-D PCA."""
+    input:
+        "results/eval/{env}/{method}/seed{seed}/embeddings.csv",
+    output:
+        scores="results/eval/{env}/{method}/seed{seed}/clustering.csv",
+        pca="results/eval/{env}/{method}/seed{seed}/pca.csv",
+    params:
+        seed=config["base_seed"],
+    log:
+        "results/logs/clustering/{env}/{method}/seed{seed}.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    shell:
+        "{PYTHON} -m hpm clustering --embeddings {input} --seed {params.seed}"
+        " --out {output.scores} --pca-out {output.pca} > {log} 2>&1"

@@ -87,9 +87,29 @@ properties:
       type: object
       required: [kind]
       properties:
-        kind: {enum: [vanilla, oracle, context, true_dynamics]}
+        kind: {enum: [vanilla, oracle, context, true_dynamics, hpm, ria, cadm, tmcl]}
+        envs:
+          description: run this entry on these envs only (default all)
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {enum: [pendulum, halfcheetah, swimmer, ant, slim_humanoid, hopper]}
+        # Options; each kind takes only its own (hpm.methods.<kind>.defaults), checked by hpm.config.
         context_dim: {$ref: "#/$defs/positive_int"}
         encoder_hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_int"}}
+        relation_hidden: {description: "relational head's hidden sizes; [] is linear", type: array, items: {$ref: "#/$defs/positive_int"}}
+        top_k: {description: "hpm: trajectory prototypes per environment prototype (Eq. 1)", $ref: "#/$defs/positive_int"}
+        similarity: {description: "hpm: prototype distance", enum: [cde, euclidean]}
+        beta: {description: "hpm: w = exp(-d / beta)", type: number, exclusiveMinimum: 0}
+        tau: {description: "ria: w = exp(-d / tau)", type: number, exclusiveMinimum: 0}
+        relation_weight: {type: number, minimum: 0}
+        prototype_prediction_weight: {type: number, minimum: 0}
+        intervention_weight: {type: number, minimum: 0}
+        backward_weight: {type: number, minimum: 0}
+        relation_samples: {description: "z per step in the pairwise terms", type: integer, minimum: 2}
+        intervention_samples: {description: "(s, a) pairs the direct effect averages over", $ref: "#/$defs/positive_int"}
+        heads: {description: "tmcl: prediction heads", type: integer, minimum: 2}
+        warmup_iterations: {description: "tmcl: iterations that train every head", type: integer, minimum: 0}
       additionalProperties: false
   model:
     type: object
@@ -105,8 +125,11 @@ properties:
   training:
     type: object
     additionalProperties: false
-    required: [iterations, epochs, batch_size, learning_rate, weight_decay, episodes_per_iteration]
+    required: [iterations, epochs, batch_size, segment_length, segments_per_trajectory, learning_rate, weight_decay,
+               episodes_per_iteration]
     properties:
+      segment_length: {description: "consecutive steps that share one z", $ref: "#/$defs/positive_int"}
+      segments_per_trajectory: {description: "segments a minibatch draws from each trajectory it picks", $ref: "#/$defs/positive_int"}
       iterations: {$ref: "#/$defs/positive_int"}
       epochs: {$ref: "#/$defs/positive_int"}
       batch_size: {$ref: "#/$defs/positive_int"}
@@ -132,7 +155,7 @@ properties:
   evaluation:
     type: object
     additionalProperties: false
-    required: [episodes_per_setting, return_splits, prediction_horizons]
+    required: [episodes_per_setting, return_splits, prediction_horizons, embedding_stride]
     properties:
       episodes_per_setting: {$ref: "#/$defs/positive_int"}
       return_splits:
@@ -145,3 +168,4 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {$ref: "#/$defs/positive_int"}
+      embedding_stride: {description: "steps between the held-out steps whose z is clustered", $ref: "#/$defs/positive_int"}

@@ -1,0 +1,89 @@
+"""HPM: hierarchical prototypes (the paper, section 3 and appendix A.6).
+
+Trajectory labels are known, environment labels are not. Each training trajectory owns a
+learnable trajectory prototype; environment prototypes are built from them by similarity
+(Eq. 1); the context encoder's z is drawn to both levels and to the z of its own trajectory
+by the prototypical relational loss (Eq. 3); encoder z and prototypes both serve the
+prediction loss (Eq. 4), which keeps the prototypes meaningful.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from hpm.methods.base import Batch, EncoderMethod
+from hpm.methods.relational import (RelationHead, direct_effect_distance, euclidean_distance, intervention_inputs,
+                                    relation_subset, relational_loss, similarity)
+
+
+def environment_prototypes(trajectory_prototypes: torch.Tensor, weights: torch.Tensor, k: int) -> torch.Tensor:
+    """Eq. 1: c_env_i = mean of the top-k trajectory prototypes most similar to c_tra_i,
+    itself included (so k = 1 gives c_env = c_tra). weights: (P, P) similarities."""
+    p = len(trajectory_prototypes)
+    ranking = weights.detach().clone()
+    ranking.fill_diagonal_(float("inf"))  # a prototype is always its own nearest
+    top = ranking.topk(min(k, p), dim=1).indices  # (P, k)
+    return trajectory_prototypes[top].mean(dim=1)
+
+
+class HPM(EncoderMethod):
+    kind = "hpm"
+    defaults = {
+        **EncoderMethod.defaults,
+        "relation_hidden": [64],        # the relational head h: an MLP on [z, c] (section 4.1)
+        "top_k": 3,                     # trajectory prototypes merged into an environment prototype (section 4.1)
+        "similarity": "cde",            # cde (Eq. 2) or euclidean (the ablation of Figure 5)
+        "beta": 0.6,                    # w = exp(-d / beta), d in units of its std over the batch
+        "relation_weight": 1.0,         # weight of each of the three relational terms
+        "prototype_prediction_weight": 1.0,  # Eq. 4 with the prototypes as z
+        "relation_samples": 128,        # z per step in the relational terms
+        "intervention_samples": 32,     # (s, a) pairs the direct effect averages over
+    }
+
+    def __init__(self, dims, options, dynamics_config=None):
+        super().__init__(dims, options, dynamics_config)
+        if self.options["similarity"] not in ("cde", "euclidean"):
+            raise ValueError(f"hpm option similarity: {self.options['similarity']!r} is not cde or euclidean")
+        if dims.num_trajectories < 1:
+            raise ValueError("hpm needs the number of training trajectories (Dims.num_trajectories) for its prototypes")
+        # Small random prototypes: distinct from the start, on the scale of a fresh encoder's z.
+        self.trajectory_prototypes = nn.Parameter(0.1 * torch.randn(dims.num_trajectories, self.context_dim))
+        self.relation_head = RelationHead(self.context_dim, self.options["relation_hidden"])
+
+    def prototype_distance(self, dynamics, prototypes: torch.Tensor, batch: Batch) -> torch.Tensor:
+        if self.options["similarity"] == "euclidean":
+            return euclidean_distance(prototypes)
+        obs, actions = intervention_inputs(batch, self.options["intervention_samples"])
+        return direct_effect_distance(dynamics, obs, actions, prototypes)
+
+    def loss(self, dynamics, batch: Batch) -> dict[str, torch.Tensor]:
+        if int(batch.trajectory.max()) >= len(self.trajectory_prototypes):
+            raise ValueError(f"trajectory {int(batch.trajectory.max())} has no prototype "
+                             f"(the run was built for {len(self.trajectory_prototypes)} trajectories)")
+        z = self.context(batch.histories, batch.log_factors)  # (E, S, d)
+        prediction = self.prediction_loss(dynamics, batch, z)
+        prototype_prediction = self.prediction_loss(dynamics, batch, self.trajectory_prototypes[batch.trajectory])
+
+        queries, labels = relation_subset(z, batch.trajectory, self.options["relation_samples"])
+        present, own = torch.unique(labels, return_inverse=True)  # own[i]: z_i's prototype among `present`
+        prototypes = self.trajectory_prototypes[present]  # (P, d)
+        with torch.no_grad():  # the weights and the top-k choice are targets, not trained through
+            weights = similarity(self.prototype_distance(dynamics, prototypes, batch), self.options["beta"])
+        env_prototypes = environment_prototypes(prototypes, weights, int(self.options["top_k"]))
+        with torch.no_grad():
+            env_weights = similarity(self.prototype_distance(dynamics, env_prototypes, batch), self.options["beta"])
+
+        positive = own[:, None] == torch.arange(len(present), device=own.device)[None]  # (M, P)
+        to_trajectory = relational_loss(self.relation_head(queries, prototypes), positive, weights[own])
+        to_environment = relational_loss(self.relation_head(queries, env_prototypes), positive, env_weights[own])
+        same_trajectory = labels[:, None] == labels[None]
+        not_self = ~torch.eye(len(labels), dtype=torch.bool, device=labels.device)
+        among_z = relational_loss(self.relation_head(queries, queries), same_trajectory, weights[own][:, own], not_self)
+
+        relation = to_trajectory + to_environment + among_z
+        total = (prediction + self.options["prototype_prediction_weight"] * prototype_prediction
+                 + self.options["relation_weight"] * relation)
+        return {"total": total, "prediction": prediction, "prototype_prediction": prototype_prediction,
+                "relation_trajectory": to_trajectory, "relation_environment": to_environment,
+                "relation_z": among_z}

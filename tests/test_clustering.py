@@ -1,0 +1,98 @@
+"""The embeddings and clustering stages: scores of known embeddings, PCA, and the stage CLIs."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from hpm.cli import main
+from hpm.data.episodes import collect_random_episodes
+from hpm.evaluation.clustering import cluster_scores, evaluate_clustering, pca_coordinates
+from hpm.evaluation.embeddings import evaluate_embeddings
+from hpm.methods import Dims
+from hpm.models.dynamics import DynamicsConfig
+from hpm.models.world import WorldModel
+
+
+def synthetic(perfect: bool, clusters=4, per_cluster=50, dim=6, seed=0):
+    rng = np.random.default_rng(seed)
+    labels = np.repeat([f"setting{i}" for i in range(clusters)], per_cluster)
+    centres = rng.normal(scale=10.0, size=(clusters, dim))
+    if perfect:
+        z = centres[np.repeat(np.arange(clusters), per_cluster)] + rng.normal(scale=0.1, size=(len(labels), dim))
+    else:
+        z = rng.normal(size=(len(labels), dim))
+    return z, labels
+
+
+def test_perfect_embedding_scores_one_and_random_scores_near_zero():
+    z, labels = synthetic(perfect=True)
+    assert cluster_scores(z, labels) == pytest.approx({"ari": 1.0, "ami": 1.0, "v_measure": 1.0})
+    z, labels = synthetic(perfect=False)
+    scores = cluster_scores(z, labels)
+    assert abs(scores["ari"]) < 0.05 and abs(scores["ami"]) < 0.05
+    assert scores["v_measure"] < 0.1
+
+
+def test_two_merged_clusters_score_in_between():
+    z, labels = synthetic(perfect=True)
+    z[labels == "setting1"] = z[labels == "setting0"]  # two settings indistinguishable
+    scores = cluster_scores(z, labels)
+    assert 0.4 < scores["ari"] < 0.95
+
+
+def test_clustering_table_per_split_and_pca():
+    parts = []
+    for split, perfect in (("train", True), ("test", False)):
+        z, labels = synthetic(perfect, seed=1)
+        table = pd.DataFrame(z, columns=[f"z{i}" for i in range(z.shape[1])])
+        table.insert(0, "env", "pendulum"), table.insert(1, "method", "hpm"), table.insert(2, "seed", 3)
+        table.insert(3, "split", split), table.insert(4, "setting", labels)
+        table.insert(5, "trajectory", np.arange(len(z)) // 10), table.insert(6, "timestep", np.arange(len(z)))
+        parts.append(table)
+    scores, pca = evaluate_clustering(pd.concat(parts, ignore_index=True))
+    scores = scores.set_index("split")
+    assert scores.loc["train", "ari"] == pytest.approx(1.0)
+    assert abs(scores.loc["test", "ari"]) < 0.05
+    assert scores.loc["train", "settings"] == 4 and scores.loc["train", "points"] == 200
+    assert list(pca.columns[-2:]) == ["pc1", "pc2"] and len(pca) == 400
+    assert (pca["seed"] == 3).all()
+    # PCA keeps the variance order, and a 1-D z gets pc2 = 0
+    coords = pca_coordinates(np.c_[np.arange(10.0), 0.1 * np.sin(np.arange(10.0))])
+    assert coords[:, 0].var() > coords[:, 1].var()
+    assert np.all(pca_coordinates(np.arange(5.0)[:, None])[:, 1] == 0)
+
+
+def test_non_finite_embeddings_are_refused_by_split():
+    z, labels = synthetic(True)
+    table = pd.DataFrame({"env": "pendulum", "method": "hpm", "seed": 0, "split": "test", "setting": labels,
+                          "trajectory": 0, "timestep": 0, "z0": z[:, 0]})
+    table.loc[3, "z0"] = np.nan
+    with pytest.raises(ValueError, match="split 'test'.*NaN"):
+        evaluate_clustering(table)
+
+
+def test_oracle_embeddings_on_held_out_episodes_cluster_perfectly(tmp_path):
+    """The embeddings stage on real episodes: the oracle's z is the true setting, so its
+    clusters are exact; rows start once the history is full and follow the stride."""
+    settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}, {"mass": 1.5, "length": 1.5}]
+    files = [collect_random_episodes("pendulum", "test", s, 2, 30, 0) for s in settings]
+    world = WorldModel(Dims(3, 1, 2, 10), "oracle", {}, DynamicsConfig(hidden=8, layers=1, ensemble_size=1))
+    table = evaluate_embeddings("pendulum", "oracle", 0, world, {"test": files}, history_length=10, stride=5)
+    assert sorted(table["timestep"].unique()) == [10, 15, 20, 25]
+    assert len(table) == 3 * 2 * 4 and table["trajectory"].nunique() == 6
+    assert np.allclose(table[["z0", "z1"]].to_numpy(), np.log(table["setting"].str.extract(r"mass([0-9.]+)")
+                                                              .astype(float).to_numpy()).repeat(2, axis=1))
+    scores, _ = evaluate_clustering(table)
+    assert scores["ari"].iloc[0] == pytest.approx(1.0)
+
+
+def test_clustering_cli_writes_both_tables(tmp_path):
+    z, labels = synthetic(True)
+    table = pd.DataFrame({"env": "pendulum", "method": "hpm", "seed": 0, "split": "train", "setting": labels,
+                          "trajectory": 0, "timestep": 0, "z0": z[:, 0], "z1": z[:, 1]})
+    table.to_csv(tmp_path / "embeddings.csv", index=False)
+    assert main(["clustering", "--embeddings", str(tmp_path / "embeddings.csv"), "--out", str(tmp_path / "c.csv"),
+                 "--pca-out", str(tmp_path / "p.csv")]) == 0
+    assert pd.read_csv(tmp_path / "c.csv")["ari"].iloc[0] == pytest.approx(1.0)
+    assert len(pd.read_csv(tmp_path / "p.csv")) == len(table)

@@ -1,0 +1,317 @@
+"""The paper's methods: each loss on small inputs whose value is known, gradients reaching
+what each term should train, TMCL's head choices, and training through the loop."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+import torch.nn.functional as F
+
+import hpm.training.loop as loop
+from hpm.data.episodes import Episodes, collect_random_episodes
+from hpm.data.transitions import TransitionSet
+from hpm.evaluation.clustering import cluster_scores
+from hpm.methods import METHOD_KINDS, Batch, Dims
+from hpm.methods.hpm import environment_prototypes
+from hpm.methods.relational import direct_effect_distance, relational_loss, similarity
+from hpm.models.dynamics import DynamicsConfig, DynamicsModel
+from hpm.models.world import WorldModel
+from tests.test_models_and_training import tiny_config
+
+OBS, ACT, K = 3, 1, 4
+DIMS = Dims(OBS, ACT, 2, K, num_trajectories=6)
+SMALL = DynamicsConfig(hidden=16, layers=2, ensemble_size=2)
+
+
+def random_batch(seed=0, members=2, segments=6, steps=3, trajectories=3):
+    g = torch.Generator().manual_seed(seed)
+    obs = torch.randn(members, segments, steps, OBS, generator=g)
+    actions = torch.rand(members, segments, steps, ACT, generator=g) * 2 - 1
+    return Batch(obs=obs, actions=actions, next_obs=obs + 0.1 * torch.randn(obs.shape, generator=g),
+                 histories=torch.randn(members, segments, K, OBS + ACT, generator=g),
+                 log_factors=torch.zeros(members, segments, 2),
+                 trajectory=torch.arange(segments).remainder(trajectories).expand(members, segments).clone())
+
+
+def world(kind, **options):
+    torch.manual_seed(0)
+    return WorldModel(DIMS, kind, options, SMALL)
+
+
+# --- the relational loss (Eq. 3) --------------------------------------------------------
+
+def test_relational_loss_with_w_0_or_1_is_plain_binary_cross_entropy():
+    logits = torch.tensor([[2.0, -1.0, 0.5], [0.3, 1.5, -2.0]])
+    positive = torch.tensor([[1, 0, 0], [0, 1, 0]])
+    bce = F.binary_cross_entropy_with_logits(logits, positive.float())
+    assert torch.isclose(relational_loss(logits, positive, torch.zeros(2, 3)), bce)
+    # w = 1: every negative counts as a positive, so the target is 1 everywhere
+    all_positive = F.binary_cross_entropy_with_logits(logits, torch.ones(2, 3))
+    assert torch.isclose(relational_loss(logits, positive, torch.ones(2, 3)), all_positive)
+    # by hand for one pair: y = 0, w = 0.25, h = sigmoid(-1)
+    h = 1 / (1 + math.exp(1.0))
+    expected = -(0.25 * math.log(h) + 0.75 * math.log(1 - h))
+    single = relational_loss(torch.tensor([[-1.0]]), torch.tensor([[0]]), torch.tensor([[0.25]]))
+    assert math.isclose(float(single), expected, rel_tol=1e-6)
+
+
+def test_relational_loss_mask_leaves_out_pairs():
+    logits = torch.tensor([[5.0, -3.0], [1.0, 2.0]])
+    positive = torch.eye(2, dtype=torch.long)
+    include = torch.tensor([[False, True], [True, False]])
+    expected = F.binary_cross_entropy_with_logits(torch.tensor([-3.0, 1.0]), torch.zeros(2))
+    assert torch.isclose(relational_loss(logits, positive, torch.zeros(2, 2), include), expected)
+
+
+# --- environment prototypes (Eq. 1) ------------------------------------------------------
+
+def test_environment_prototypes_are_the_mean_of_the_top_k_rows():
+    prototypes = torch.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [4.0, 4.0]])
+    w = torch.tensor([[1.0, 0.9, 0.1, 0.5],
+                      [0.9, 1.0, 0.2, 0.3],
+                      [0.1, 0.2, 1.0, 0.8],
+                      [0.5, 0.3, 0.8, 1.0]])
+    two = environment_prototypes(prototypes, w, 2)
+    assert torch.allclose(two, torch.tensor([[0.5, 0.0], [0.5, 0.0], [2.0, 3.0], [2.0, 3.0]]))
+    three = environment_prototypes(prototypes, w, 3)
+    assert torch.allclose(three[0], prototypes[[0, 1, 3]].mean(0))
+    assert torch.allclose(three[2], prototypes[[2, 3, 1]].mean(0))
+    # k larger than the prototypes present: the mean of all of them
+    assert torch.allclose(environment_prototypes(prototypes, w, 10), prototypes.mean(0).expand(4, 2))
+
+
+def test_k_equal_1_gives_the_trajectory_prototypes_even_when_others_look_closer():
+    prototypes = torch.randn(5, 3)
+    w = torch.rand(5, 5) + 2.0  # off-diagonal similarities above the diagonal's
+    w.fill_diagonal_(0.0)
+    assert torch.equal(environment_prototypes(prototypes, w, 1), prototypes)
+
+
+# --- the controlled direct effect (Eq. 2, A.6) -----------------------------------------
+
+def test_direct_effect_is_zero_for_identical_contexts_and_grows_with_their_effect():
+    torch.manual_seed(0)
+    dynamics = DynamicsModel(OBS, ACT, 2, SMALL)
+    obs, actions = torch.randn(16, OBS), torch.rand(16, ACT)
+    base = torch.tensor([0.3, -0.2])
+    contexts = torch.stack([base, base, base + torch.tensor([0.1, 0.0]), base + torch.tensor([1.0, 0.0])])
+    with torch.no_grad():
+        d = direct_effect_distance(dynamics, obs, actions, contexts)
+    assert d.shape == (4, 4)
+    assert float(d[0, 1]) == pytest.approx(0.0, abs=1e-6)
+    assert torch.allclose(d, d.T)
+    assert 0 < float(d[0, 2]) < float(d[0, 3])
+    # by hand: the mean absolute difference of the members' means, over (s, a) and state dims
+    with torch.no_grad():
+        means = [dynamics(obs[None].expand(2, -1, -1), actions[None].expand(2, -1, -1),
+                          c.expand(2, 16, 2))[0] for c in (contexts[0], contexts[3])]
+    assert float(d[0, 3]) == pytest.approx(float((means[0] - means[1]).abs().mean()), rel=1e-5)
+
+
+def test_a_context_the_model_ignores_has_no_direct_effect():
+    dynamics = DynamicsModel(OBS, ACT, 2, SMALL)
+    with torch.no_grad():  # zero the first layer's weights on the context inputs
+        dynamics.net.layers[0].weight[:, OBS + ACT:] = 0
+    d = direct_effect_distance(dynamics, torch.randn(8, OBS), torch.rand(8, ACT), torch.randn(5, 2))
+    assert float(d.max()) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_similarity_is_one_for_zero_distance_and_falls_with_distance():
+    d = torch.tensor([[0.0, 1.0, 3.0], [1.0, 0.0, 2.0], [3.0, 2.0, 0.0]])
+    w = similarity(d, beta=0.6)
+    assert torch.allclose(w.diagonal(), torch.ones(3))
+    assert 1 > float(w[0, 1]) > float(w[1, 2]) > float(w[0, 2]) > 0
+    assert torch.allclose(similarity(10 * d, 0.6), w)  # scale-free: d is in units of its std
+
+
+# --- gradients: every term trains what it should ---------------------------------------
+
+def grads_of(term, *modules):
+    for p in (p for m in modules for p in m.parameters()):
+        p.grad = None
+    term.backward(retain_graph=True)
+    return [sum(float(p.grad.abs().sum()) for p in m.parameters() if p.grad is not None) for m in modules]
+
+
+def test_every_hpm_term_reaches_the_encoder_and_prototypes_get_prediction_gradient():
+    w = world("hpm", top_k=2, relation_samples=12, intervention_samples=8)
+    losses = w.method.loss(w.dynamics, random_batch())
+    assert set(losses) == {"total", "prediction", "prototype_prediction", "relation_trajectory",
+                           "relation_environment", "relation_z"}
+    for name in ("prediction", "relation_trajectory", "relation_environment", "relation_z"):
+        assert grads_of(losses[name], w.method.encoder)[0] > 0, name
+    assert grads_of(losses["prototype_prediction"], w.method.encoder)[0] == 0
+    (proto_grad,) = grads_of(losses["prototype_prediction"], w.method)  # the prototypes are the method's leaf
+    assert float(w.method.trajectory_prototypes.grad.abs().sum()) > 0 and proto_grad > 0
+    # only the batch's trajectories' prototypes are trained
+    assert float(w.method.trajectory_prototypes.grad[3:].abs().sum()) == 0
+    for name in ("relation_trajectory", "relation_environment", "relation_z"):
+        assert grads_of(losses[name], w.method.relation_head)[0] > 0, name
+
+
+@pytest.mark.parametrize("similarity_name", ["cde", "euclidean"])
+def test_hpm_total_is_the_weighted_sum_of_its_terms(similarity_name):
+    w = world("hpm", similarity=similarity_name, relation_weight=0.5, prototype_prediction_weight=2.0,
+              relation_samples=12)
+    losses = w.method.loss(w.dynamics, random_batch(1))
+    expected = (losses["prediction"] + 2.0 * losses["prototype_prediction"]
+                + 0.5 * (losses["relation_trajectory"] + losses["relation_environment"] + losses["relation_z"]))
+    assert torch.isclose(losses["total"], expected)
+
+
+def test_ria_terms_reach_the_encoder():
+    w = world("ria", relation_samples=12, intervention_samples=8)
+    losses = w.method.loss(w.dynamics, random_batch())
+    for name in ("prediction", "relation", "intervention"):
+        assert grads_of(losses[name], w.method.encoder)[0] > 0, name
+    assert float(losses["intervention"]) > 0
+
+
+def test_cadm_backward_model_is_trained_with_the_encoder():
+    w = world("cadm")
+    losses = w.method.loss(w.dynamics, random_batch())
+    encoder, backward = grads_of(losses["backward"], w.method.encoder, w.method.backward_model)
+    assert encoder > 0 and backward > 0
+    assert torch.isclose(losses["total"], losses["prediction"] + 0.5 * losses["backward"])
+    assert grads_of(losses["prediction"], w.method.backward_model)[0] == 0
+
+
+# --- TMCL -------------------------------------------------------------------------------
+
+def tmcl_world_with_known_heads():
+    """Head h predicts the normalised delta h (constant), whatever the input: the last
+    layer's weights are zero and its biases set per head."""
+    w = world("tmcl", heads=3, warmup_iterations=0)
+    d = w.dynamics
+    with torch.no_grad():
+        last = d.net.layers[-1]
+        last.weight.zero_()
+        bias = torch.zeros(3, d.out_per_head)
+        for h in range(3):
+            bias[h, :OBS] = float(h)      # mean
+            bias[h, OBS:] = 0.0           # log-variance
+        last.bias.copy_(bias.flatten().expand_as(last.bias))
+    return w
+
+
+def test_tmcl_trains_only_each_segments_lowest_loss_head():
+    w = tmcl_world_with_known_heads()
+    batch = random_batch(members=2, segments=3, steps=2)
+    batch.next_obs = batch.obs + torch.tensor([0.0, 1.0, 2.0])[None, :, None, None].expand(2, 3, 2, OBS)  # delta = segment index
+    w.method.prepare_fit(5, None)
+    loss = w.method.loss(w.dynamics, batch)["total"]
+    w.dynamics.zero_grad()
+    loss.backward()
+    bias_grad = w.dynamics.net.layers[-1].bias.grad.reshape(2, 3, -1)  # (members, heads, out)
+    # segment s has delta s, so head s wins it: every head gets a gradient from its own segment
+    # only, and that gradient is zero in the mean (the head's prediction is exact)
+    assert torch.allclose(bias_grad[..., :OBS], torch.zeros(2, 3, OBS), atol=1e-6)
+    # with segments 0 and 1 only, head 2 wins nothing and gets no gradient at all
+    batch.next_obs = batch.obs + torch.tensor([0.0, 1.0, 1.0])[None, :, None, None].expand(2, 3, 2, OBS)
+    w.dynamics.zero_grad()
+    w.method.loss(w.dynamics, batch)["total"].backward()
+    grad = w.dynamics.net.layers[-1].bias.grad.reshape(2, 3, -1)
+    assert float(grad[:, 2].abs().sum()) == 0
+    assert float(grad[:, 1].abs().sum()) > 0  # head 1 learns segments 1 and 2 (log-variance)
+
+
+def test_tmcl_warmup_trains_every_head():
+    w = tmcl_world_with_known_heads()
+    batch = random_batch(members=2, segments=3, steps=2)
+    w.method.options["warmup_iterations"] = 1
+    w.method.prepare_fit(0, None)
+    w.dynamics.zero_grad()
+    w.method.loss(w.dynamics, batch)["total"].backward()
+    grad = w.dynamics.net.layers[-1].bias.grad.reshape(2, 3, -1)
+    assert all(float(grad[:, h].abs().sum()) > 0 for h in range(3))
+
+
+def test_tmcl_plans_with_the_head_that_fits_the_history():
+    w = tmcl_world_with_known_heads()
+    w.dynamics.delta_normalizer.std.fill_(1.0)
+    n = 3
+    obs = torch.randn(n, OBS)
+    raw = torch.zeros(n, K, OBS + ACT)
+    for i, delta in enumerate((0.0, 1.0, 2.0)):
+        raw[i, 1:, :OBS] = delta  # the first history entry is padding
+        raw[i, 1:, OBS:] = 0.5
+    z = w.online_context(obs, raw, torch.zeros(n, 2))
+    assert z.shape == (n, w.method.context_dim)
+    assert torch.equal(z[:, -3:], torch.eye(3))
+    # the dynamics model given this context predicts with the chosen head
+    mean, _ = w.dynamics(obs[None].expand(2, -1, -1), torch.zeros(2, n, ACT), z[None].expand(2, -1, -1))
+    assert torch.allclose(mean[0, :, 0], torch.tensor([0.0, 1.0, 2.0]))
+    # the clustered embedding is the encoder's z alone
+    assert w.embedding(obs, raw, torch.zeros(n, 2)).shape == (n, 10)
+
+
+# --- options and training through the loop --------------------------------------------
+
+def test_unknown_method_option_is_refused_by_name():
+    with pytest.raises(ValueError, match="has no option.*top_kk"):
+        WorldModel(DIMS, "hpm", {"top_kk": 2}, SMALL)
+
+
+def test_hpm_prototypes_cover_every_trajectory_of_the_run(tmp_path):
+    config = tiny_config(method="hpm", method_kind="hpm", method_options={"relation_samples": 8})
+    data = [collect_random_episodes("pendulum", "train", s, 2, 25, 0) for s in config.train_settings]
+    trained = loop.train(config, data, tmp_path)
+    assert len(trained.method.trajectory_prototypes) == 4 + (config.iterations - 1) * config.episodes_per_iteration
+    log = pd.read_csv(tmp_path / "log.csv")
+    assert np.isfinite(log["loss_relation_environment"]).all()
+
+
+@pytest.mark.parametrize("kind", ["hpm", "ria", "cadm", "tmcl"])
+def test_each_method_learns_a_two_environment_system(kind):
+    """s' = s + g * a with g = 0.5 or 2 per trajectory: every method's model fits it, and the z
+    of the context-learning methods (from the history) separates the two environments. TMCL's
+    heads can absorb the difference instead (its z clusters worst in the paper's Table 3), so
+    there the head picked from the history must fit: its error is the lowest head's."""
+    rng = np.random.default_rng(0)
+    files = []
+    for traj in range(8):
+        gain = 0.5 if traj % 2 == 0 else 2.0
+        s, obs, act, nxt = rng.normal(size=OBS), [], [], []
+        for _ in range(40):
+            a = rng.uniform(-1, 1, size=ACT)
+            s_next = s + gain * a.repeat(OBS) * np.array([1.0, 0.5, -1.0])
+            obs.append(s), act.append(a), nxt.append(s_next)
+            s = s_next
+        files.append(Episodes(env="pendulum", split="train", setting={"mass": gain, "length": 1.0}, seed=traj,
+                              observations=np.array(obs), actions=np.array(act), rewards=np.zeros(40),
+                              next_observations=np.array(nxt), episode=np.zeros(40, dtype=np.int64),
+                              timestep=np.arange(40)))
+    data = TransitionSet.from_episodes(files, K)
+    config = loop.TrainConfig(env="pendulum", method=kind, method_kind=kind, seed=0, base_seed=0, episode_length=40,
+                              train_settings=[], dynamics=DynamicsConfig(hidden=32, layers=2, ensemble_size=2,
+                                                                         probabilistic=False),
+                              history_length=K, epochs=60, batch_size=64, segments_per_trajectory=2,
+                              method_options={"context_dim": 4, "encoder_hidden": [32],
+                                              **({"relation_samples": 24} if kind in ("hpm", "ria") else {}),
+                                              **({"warmup_iterations": 0} if kind == "tmcl" else {})})
+    w = loop.build_world(config, OBS, ACT, 8)
+    optimizer = torch.optim.Adam(w.parameters(), lr=3e-3)
+    first = loop.fit(w, optimizer, data, dataclasses.replace(config, epochs=1), np.random.default_rng(0))
+    last = loop.fit(w, optimizer, data, config, np.random.default_rng(1))
+    assert last["loss_prediction"] < 0.5 * first["loss_prediction"]
+    late = data.timestep >= K
+    z = w.embedding(data.observations[late], data.histories[late], data.log_factors[late]).numpy()
+    labels = data.setting_index[late].numpy()
+    if kind != "tmcl":
+        assert cluster_scores(z, labels)["ari"] > 0.9
+        return
+    with torch.no_grad():
+        obs, act, nxt = data.observations[late], data.actions[late], data.next_observations[late]
+        context = w.online_context(obs, data.histories[late], data.log_factors[late])
+        members = lambda x: x[None].expand(2, *x.shape)  # noqa: E731
+        chosen = w.dynamics.loss(members(obs), members(act), members(context), members(nxt)).mean()
+        heads = w.method.head_losses(w.dynamics, members(obs), members(act), members(nxt),
+                                     members(context[:, :-3])).mean(dim=(0, 1))
+    assert float(chosen) <= float(heads.min()) + 1e-6
+
+
+def test_method_kinds_registry_is_complete():
+    assert {"vanilla", "oracle", "context", "true_dynamics", "hpm", "ria", "cadm", "tmcl"} == set(METHOD_KINDS)
