@@ -88,6 +88,24 @@ def _clustering(args: argparse.Namespace) -> None:
     _write_csv(scores, args.out)  # last: the rule's first output appears only when both are written
 
 
+def _report(args: argparse.Namespace) -> None:
+    import pandas as pd
+
+    from hpm.data.episodes import Episodes
+    from hpm.evaluation.summary import random_action_returns
+    from hpm.report import figures, tables
+
+    returns = tables.load_csvs(args.returns)
+    if args.random_data:
+        returns = pd.concat([returns, random_action_returns([Episodes.load(p) for p in args.random_data])],
+                            ignore_index=True)
+    prediction, scores = tables.load_csvs(args.prediction), tables.load_csvs(args.clustering)
+    tables.write_all_tables(returns, prediction, scores, args.tables)
+    figures.write_all_figures(tables.returns_table(returns), tables.prediction_table(prediction),
+                              tables.load_csvs(args.pca), figures.read_logs(args.logs), args.envs, args.figures)
+    print(f"wrote tables to {args.tables} and figures to {args.figures}")
+
+
 def _summary(args: argparse.Namespace) -> None:
     from hpm.evaluation.summary import gap_closed, load_results, stage_times, summarize_test_returns
 
@@ -160,6 +178,16 @@ def build_parser() -> argparse.ArgumentParser:
     clustering.add_argument("--out", required=True, help="scores CSV")
     clustering.add_argument("--pca-out", required=True, help="PCA coordinates CSV")
     clustering.set_defaults(run=_clustering)
+
+    report = stages.add_parser("report", help="the paper's tables and figures from the evaluation CSVs")
+    for name, what in (("returns", "returns.csv"), ("prediction", "prediction.csv"), ("clustering", "clustering.csv"),
+                       ("pca", "pca.csv"), ("logs", "training log.csv")):
+        report.add_argument(f"--{name}", nargs="+", required=True, help=f"every run's {what}")
+    report.add_argument("--random-data", nargs="*", default=[], help="test-split data: random-action returns")
+    report.add_argument("--envs", nargs="+", required=True, help="envs that get a PCA figure")
+    report.add_argument("--tables", required=True, help="output folder for tables")
+    report.add_argument("--figures", required=True, help="output folder for figures")
+    report.set_defaults(run=_report)
 
     summary = stages.add_parser("summary", help="test returns per method beside random actions")
     summary.add_argument("--env", required=True)

@@ -115,7 +115,8 @@ def test_a_context_the_model_ignores_has_no_direct_effect():
     dynamics = DynamicsModel(OBS, ACT, 2, SMALL)
     with torch.no_grad():  # zero the first layer's weights on the context inputs
         dynamics.net.layers[0].weight[:, OBS + ACT:] = 0
-    d = direct_effect_distance(dynamics, torch.randn(8, OBS), torch.rand(8, ACT), torch.randn(5, 2))
+    with torch.no_grad():
+        d = direct_effect_distance(dynamics, torch.randn(8, OBS), torch.rand(8, ACT), torch.randn(5, 2))
     assert float(d.max()) == pytest.approx(0.0, abs=1e-6)
 
 
@@ -162,12 +163,46 @@ def test_hpm_total_is_the_weighted_sum_of_its_terms(similarity_name):
     assert torch.isclose(losses["total"], expected)
 
 
-def test_ria_terms_reach_the_encoder():
+def test_ria_terms_reach_the_encoder_and_its_backward_model():
     w = world("ria", relation_samples=12, intervention_samples=8)
     losses = w.method.loss(w.dynamics, random_batch())
-    for name in ("prediction", "relation", "intervention"):
+    for name in ("prediction", "backward", "relation", "intervention"):
         assert grads_of(losses[name], w.method.encoder)[0] > 0, name
     assert float(losses["intervention"]) > 0
+    # the intervention distance counts the backward model's direct effect too
+    assert grads_of(losses["intervention"], w.method.backward_model)[0] > 0
+    expected = (losses["prediction"] + 0.5 * losses["backward"] + losses["relation"] + losses["intervention"])
+    assert torch.isclose(losses["total"], expected)
+
+
+def test_hpm_counts_the_log_variance_bound_once():
+    w = world("hpm", relation_samples=12, relation_weight=0.0)
+    batch = random_batch()
+    losses = w.method.loss(w.dynamics, batch)
+    z_free = w.method.prediction_loss(w.dynamics, batch, w.method.trajectory_prototypes[batch.trajectory], bound=False)
+    assert torch.isclose(losses["prototype_prediction"], z_free)
+    with_bound = w.method.prediction_loss(w.dynamics, batch, w.method.trajectory_prototypes[batch.trajectory])
+    assert torch.isclose(with_bound - z_free, w.dynamics.bound_penalty())
+
+
+def test_hpm_environment_prototypes_come_from_every_trajectory_so_far():
+    """A batch with one trajectory per environment still merges it with its similar
+    trajectories outside the batch: their prototypes get the environment term's gradient."""
+    w = world("hpm", top_k=2, relation_samples=12, similarity="euclidean")
+    with torch.no_grad():  # prototypes 0-2 near each other, 3-5 far away
+        w.method.trajectory_prototypes.copy_(torch.cat([torch.zeros(3, 10), 5 * torch.ones(3, 10)])
+                                             + 0.01 * torch.randn(6, 10))
+    data = TransitionSet.from_episodes([collect_random_episodes("pendulum", "train", {"mass": 1.0, "length": 1.0},
+                                                                6, 12, 0)], K)
+    w.method.prepare_fit(0, data)
+    batch = random_batch(trajectories=1)  # trajectory 0 only
+    losses = w.method.loss(w.dynamics, batch)
+    w.method.trajectory_prototypes.grad = None
+    losses["relation_environment"].backward()
+    grad = w.method.trajectory_prototypes.grad.abs().sum(1)
+    assert float(grad[0]) > 0
+    assert float(grad[1:3].sum()) > 0  # its nearest neighbour (1 or 2) is in its environment prototype
+    assert float(grad[3:].sum()) == 0
 
 
 def test_cadm_backward_model_is_trained_with_the_encoder():

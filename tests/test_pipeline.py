@@ -1,5 +1,6 @@
 """The Snakemake pipeline on the smoke preset, run in a temporary directory."""
 
+import re
 import subprocess
 import sys
 
@@ -52,6 +53,7 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     assert "train            39" in dry.stdout and "prediction       39" in dry.stdout
     assert "returns          40" in dry.stdout
     assert "embeddings       33" in dry.stdout and "clustering       33" in dry.stdout
+    assert re.search(r"^report\s+1$", dry.stdout, re.MULTILINE)
     assert not (tmp_path / "results").exists()
 
 
@@ -119,3 +121,19 @@ def test_invalid_config_fails_before_any_job(tmp_path):
     assert result.returncode != 0
     assert "config key 'envs.1'" in result.stdout + result.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_smoke_run_reports_every_table_and_figure(smoke_run):
+    _, config = expected_data_files()
+    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "claims"):
+        for suffix in (".csv", ".md"):
+            assert (smoke_run / "results" / "tables" / f"{name}{suffix}").stat().st_size > 0
+    figures = [f"pca_{env}" for env in config["envs"]] + ["returns", "ablations", "prediction", "learning_curves"]
+    for name in figures:
+        for suffix in (".png", ".pdf"):
+            assert (smoke_run / "results" / "figures" / f"{name}{suffix}").stat().st_size > 1000
+    claims = pd.read_csv(smoke_run / "results/tables/claims.csv")
+    assert set(claims["verdict"]) <= {"holds", "does not hold", "not run"} and len(claims) == 4
+    snakemake(smoke_run, "--report", "results/report.html")
+    html = (smoke_run / "results" / "report.html").read_text(errors="replace")
+    assert len(html) > 100_000 and "pca_pendulum.png" in html and "claims.csv" in html

@@ -98,10 +98,10 @@ class Method(nn.Module):
     def prepare_fit(self, iteration: int, data) -> None:
         pass
 
-    def prediction_loss(self, dynamics, batch: Batch, z: torch.Tensor) -> torch.Tensor:
+    def prediction_loss(self, dynamics, batch: Batch, z: torch.Tensor, bound: bool = True) -> torch.Tensor:
         """Eq. 4 summed over members, with one z (E, S, d) per segment."""
         return dynamics.loss(batch.steps(batch.obs), batch.steps(batch.actions), batch.per_step(z),
-                             batch.steps(batch.next_obs)).sum()
+                             batch.steps(batch.next_obs), bound=bound).sum()
 
     def loss(self, dynamics, batch: Batch) -> dict[str, torch.Tensor]:
         """Default: the prediction loss alone (Eq. 4), through z into the context machinery."""

@@ -30,10 +30,12 @@ class CaDM(EncoderMethod):
     def prepare_fit(self, iteration, data):
         self.backward_model.fit_normalizers(data.next_observations, data.observations)
 
-    def loss(self, dynamics, batch: Batch):
-        z = self.context(batch.histories, batch.log_factors)
+    def prediction_terms(self, dynamics, batch: Batch, z) -> dict:
         prediction = self.prediction_loss(dynamics, batch, z)
         backward = self.backward_model.loss(batch.steps(batch.next_obs), batch.steps(batch.actions),
                                             batch.per_step(z), batch.steps(batch.obs)).sum()
         total = prediction + self.options["backward_weight"] * backward
         return {"total": total, "prediction": prediction, "backward": backward}
+
+    def loss(self, dynamics, batch: Batch):
+        return self.prediction_terms(dynamics, batch, self.context(batch.histories, batch.log_factors))

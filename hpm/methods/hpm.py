@@ -51,26 +51,38 @@ class HPM(EncoderMethod):
         self.trajectory_prototypes = nn.Parameter(0.1 * torch.randn(dims.num_trajectories, self.context_dim))
         self.relation_head = RelationHead(self.context_dim, self.options["relation_hidden"])
 
+    def prepare_fit(self, iteration, data):
+        # Environment prototypes are built among the prototypes of every trajectory so far:
+        # a minibatch holds too few trajectories per environment for its top-k alone.
+        self.seen_trajectories = data.num_trajectories
+        if self.seen_trajectories > len(self.trajectory_prototypes):
+            raise ValueError(f"{self.seen_trajectories} trajectories but prototypes for "
+                             f"{len(self.trajectory_prototypes)} (the run's planned total)")
+
     def prototype_distance(self, dynamics, prototypes: torch.Tensor, batch: Batch) -> torch.Tensor:
         if self.options["similarity"] == "euclidean":
             return euclidean_distance(prototypes)
-        obs, actions = intervention_inputs(batch, self.options["intervention_samples"])
+        obs, actions, _ = intervention_inputs(batch, self.options["intervention_samples"])
         return direct_effect_distance(dynamics, obs, actions, prototypes)
 
     def loss(self, dynamics, batch: Batch) -> dict[str, torch.Tensor]:
-        if int(batch.trajectory.max()) >= len(self.trajectory_prototypes):
-            raise ValueError(f"trajectory {int(batch.trajectory.max())} has no prototype "
-                             f"(the run was built for {len(self.trajectory_prototypes)} trajectories)")
+        seen = getattr(self, "seen_trajectories", None) or len(self.trajectory_prototypes)
+        if int(batch.trajectory.max()) >= seen:
+            raise ValueError(f"trajectory {int(batch.trajectory.max())} has no prototype ({seen} in use)")
         z = self.context(batch.histories, batch.log_factors)  # (E, S, d)
         prediction = self.prediction_loss(dynamics, batch, z)
-        prototype_prediction = self.prediction_loss(dynamics, batch, self.trajectory_prototypes[batch.trajectory])
+        # Eq. 4 for the prototypes; the shared log-variance bound penalty is already counted once.
+        prototype_prediction = self.prediction_loss(dynamics, batch, self.trajectory_prototypes[batch.trajectory],
+                                                    bound=False)
 
         queries, labels = relation_subset(z, batch.trajectory, self.options["relation_samples"])
         present, own = torch.unique(labels, return_inverse=True)  # own[i]: z_i's prototype among `present`
-        prototypes = self.trajectory_prototypes[present]  # (P, d)
+        pool = self.trajectory_prototypes[:seen]
         with torch.no_grad():  # the weights and the top-k choice are targets, not trained through
-            weights = similarity(self.prototype_distance(dynamics, prototypes, batch), self.options["beta"])
-        env_prototypes = environment_prototypes(prototypes, weights, int(self.options["top_k"]))
+            pool_weights = similarity(self.prototype_distance(dynamics, pool, batch), self.options["beta"])
+        prototypes = pool[present]  # (P, d)
+        weights = pool_weights[present][:, present]
+        env_prototypes = environment_prototypes(pool, pool_weights, int(self.options["top_k"]))[present]
         with torch.no_grad():
             env_weights = similarity(self.prototype_distance(dynamics, env_prototypes, batch), self.options["beta"])
 

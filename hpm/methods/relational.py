@@ -83,9 +83,10 @@ def relation_subset(batch_z: torch.Tensor, trajectory: torch.Tensor, limit: int)
     return z[:limit], labels[:limit]
 
 
-def intervention_inputs(batch, count: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """`count` (s, a) pairs spread evenly over the batch's steps: the inputs held fixed while
-    the context is swapped. Deterministic given the batch, so a resumed run repeats it."""
-    obs, actions = batch.obs.flatten(0, 2), batch.actions.flatten(0, 2)
+def intervention_inputs(batch, count: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """`count` transitions (s, a, s') spread evenly over the batch's steps: the inputs held
+    fixed while the context is swapped (s' for a backward model). Deterministic given the
+    batch, so a resumed run repeats it."""
+    obs = batch.obs.flatten(0, 2)
     index = torch.linspace(0, len(obs) - 1, min(count, len(obs))).round().long()
-    return obs[index], actions[index]
+    return obs[index], batch.actions.flatten(0, 2)[index], batch.next_obs.flatten(0, 2)[index]

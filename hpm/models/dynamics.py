@@ -114,11 +114,12 @@ class DynamicsModel(nn.Module):
             return torch.zeros(())
         return self.config.logvar_bound_weight * (self.max_logvar.sum() - self.min_logvar.sum())
 
-    def loss(self, obs, action, context, next_obs) -> torch.Tensor:
-        """Per-member prediction loss (E,): Gaussian NLL with bound penalty, or MSE (Eq. 4)."""
+    def loss(self, obs, action, context, next_obs, bound: bool = True) -> torch.Tensor:
+        """Per-member prediction loss (E,): Gaussian NLL with the bound penalty (unless `bound`
+        is False: a second loss on the same model counts it once), or MSE (Eq. 4)."""
         mean, logvar = self(obs, action, context)
-        per_sample = self.sample_losses(mean, logvar, self.normalized_target(obs, next_obs))
-        return per_sample.flatten(1).mean(1) + self.bound_penalty() / self.ensemble_size
+        per_sample = self.sample_losses(mean, logvar, self.normalized_target(obs, next_obs)).flatten(1).mean(1)
+        return per_sample + self.bound_penalty() / self.ensemble_size if bound else per_sample
 
     def predict_next(self, obs, action, context, noise: torch.Tensor | None = None) -> torch.Tensor:
         """Next observations (E, B, obs_dim): the mean, or a sample when standard-normal `noise`

@@ -37,3 +37,31 @@ def evaluation_outputs():
         if pipeline.has_embedding(config, method):
             outputs.append(f"{pipeline.eval_dir(env, method, seed)}/clustering.csv")
     return outputs
+
+
+def run_outputs(name):
+    """One evaluation file (returns.csv, clustering.csv, ...) of every run that has it."""
+    return [path for path in evaluation_outputs() + pca_outputs() if path.endswith("/" + name)]
+
+
+def pca_outputs():
+    return [f"{pipeline.eval_dir(env, method, seed)}/pca.csv" for env, method, seed in pipeline.runs(config)
+            if pipeline.has_embedding(config, method)]
+
+
+def training_logs():
+    return [f"{pipeline.run_dir(env, method, seed)}/log.csv" for env, method, seed in pipeline.runs(config)
+            if pipeline.learns_model(config, method)]
+
+
+# Tables (results/tables/) and figures (results/figures/) of the report rule, with their captions.
+REPORT_TABLES = [(name, ext) for name in ("clustering", "returns", "paper_vs_measured") for ext in ("csv", "md", "tex")] + [
+    (name, ext) for name in ("returns_by_setting", "prediction", "claims") for ext in ("csv", "md")
+]
+
+
+def report_figures():
+    return [(f"pca_{env}", "pca") for env in config["envs"]] + [
+        ("returns", "returns"), ("ablations", "ablations"), ("prediction", "prediction"),
+        ("learning_curves", "learning_curves"),
+    ]

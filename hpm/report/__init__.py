@@ -1,0 +1,1 @@
+"""Across runs: the paper's tables and figures from the evaluation stages' CSV files."""

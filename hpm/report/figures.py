@@ -1,0 +1,193 @@
+"""The paper's figures from the evaluation tables (matplotlib, PNG and PDF):
+PCA of z (Fig. 3, 7-10), test returns (Fig. 4), the k and similarity ablations (Fig. 5),
+prediction errors (Fig. 6), and learning curves over training iterations."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from hpm.io import atomic_path  # noqa: E402
+
+METHOD_ORDER = ["random", "vanilla", "oracle", "true_dynamics", "context", "tmcl", "cadm", "ria", "hpm"]
+K_METHODS = {1: "hpm_k1", 2: "hpm_k2", 3: "hpm", 4: "hpm_k4", 5: "hpm_k5"}
+
+
+def ordered(methods) -> list[str]:
+    methods = list(dict.fromkeys(methods))
+    known = [m for m in METHOD_ORDER if m in methods]
+    return known + sorted(m for m in methods if m not in known)
+
+
+def save(fig, stem: Path) -> list[Path]:
+    written = []
+    for suffix in (".png", ".pdf"):
+        path = stem.with_suffix(suffix)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=suffix[1:], dpi=120, bbox_inches="tight")
+        written.append(path)
+    plt.close(fig)
+    return written
+
+
+def _factor(setting: str) -> float:
+    """The first scale factor in a setting id (mass1.5_length1.5 -> 1.5), for colour order."""
+    match = re.search(r"[a-z]+([0-9.]+)", setting)
+    return float(match.group(1)) if match else 0.0
+
+
+def _empty(ax, text):
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes)
+    ax.set_xticks([]), ax.set_yticks([])
+
+
+def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
+    """Rows: methods; columns: training and test settings; one seed (the lowest); colour: setting."""
+    part = pca[pca["env"] == env]
+    methods = ordered(part["method"]) or ["(none)"]
+    splits = ["train", "test"]
+    fig, axes = plt.subplots(len(methods), 2, figsize=(8, 2.8 * len(methods)), squeeze=False)
+    for row, method in enumerate(methods):
+        runs = part[part["method"] == method]
+        seed = runs["seed"].min() if len(runs) else None
+        for col, split in enumerate(splits):
+            ax = axes[row, col]
+            points = runs[(runs["seed"] == seed) & (runs["split"] == split)]
+            if points.empty:
+                _empty(ax, "not run")
+            else:
+                settings = sorted(points["setting"].unique(), key=_factor)
+                colours = plt.cm.viridis(np.linspace(0, 1, len(settings)))
+                for setting, colour in zip(settings, colours):
+                    sel = points[points["setting"] == setting]
+                    ax.scatter(sel["pc1"], sel["pc2"], s=6, color=colour, label=setting)
+                if row == 0 or col == 1:
+                    ax.legend(fontsize=5, markerscale=2, loc="best", ncol=2)
+            ax.set_title(f"{method}, {split} settings" + (f" (seed {seed})" if seed is not None else ""), fontsize=8)
+            ax.tick_params(labelsize=6)
+    fig.suptitle(f"{env}: PCA of the learned z, coloured by setting")
+    return save(fig, stem)
+
+
+def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
+    """Mean test return per env and method with 95% CIs over seeds; random actions as a line."""
+    envs = list(dict.fromkeys(summary["env"]))
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        part = summary[(summary["env"] == env) & (summary["method"] != "random")].set_index("method")
+        methods = ordered(part.index)
+        means = part.loc[methods, "mean"].to_numpy()
+        low = np.nan_to_num(means - part.loc[methods, "ci_low"].to_numpy())
+        high = np.nan_to_num(part.loc[methods, "ci_high"].to_numpy() - means)
+        ax.bar(range(len(methods)), means, yerr=[low, high], capsize=3, color="tab:blue")
+        random = summary[(summary["env"] == env) & (summary["method"] == "random")]
+        if len(random):
+            ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
+            ax.legend(fontsize=7)
+        ax.set_xticks(range(len(methods)), methods, rotation=45, ha="right", fontsize=7)
+        ax.set_title(env)
+        ax.set_ylabel("mean test return")
+    return save(fig, stem)
+
+
+def ablation_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
+    """Left: pendulum test return against k (hpm is k = 3). Right: CDE against Euclidean similarity."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
+    table = summary.set_index(["env", "method"])
+    ks = [k for k, m in K_METHODS.items() if ("pendulum", m) in table.index]
+    if ks:
+        rows = table.loc[[("pendulum", K_METHODS[k]) for k in ks]]
+        means = rows["mean"].to_numpy()
+        err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
+        left.errorbar(ks, means, yerr=err, marker="o", capsize=3)
+        if ("pendulum", "cadm") in table.index:
+            left.axhline(float(table.loc[("pendulum", "cadm"), "mean"]), color="grey", linestyle="--", label="cadm")
+            left.legend(fontsize=7)
+        left.set_xticks(ks)
+        left.set_xlabel("k (trajectory prototypes per environment prototype)")
+        left.set_ylabel("mean test return")
+    else:
+        _empty(left, "k ablation not run")
+    left.set_title("pendulum: sensitivity to k")
+    envs = [env for env in ("pendulum", "halfcheetah")
+            if (env, "hpm") in table.index and (env, "hpm_euclidean") in table.index]
+    if envs:
+        width = 0.35
+        for offset, (method, label) in enumerate((("hpm", "CDE"), ("hpm_euclidean", "Euclidean"))):
+            rows = table.loc[[(env, method) for env in envs]]
+            means = rows["mean"].to_numpy()
+            err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
+            right.bar(np.arange(len(envs)) + (offset - 0.5) * width, means, width, yerr=err, capsize=3, label=label)
+        right.set_xticks(range(len(envs)), envs)
+        right.legend(fontsize=7)
+        right.set_ylabel("mean test return")
+    else:
+        _empty(right, "similarity ablation not run")
+    right.set_title("similarity measure")
+    return save(fig, stem)
+
+
+def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
+    """Normalised MSE against the open-loop horizon, per method: training settings solid, test dashed."""
+    envs = list(dict.fromkeys(prediction["env"]))
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        part = prediction[prediction["env"] == env]
+        for i, method in enumerate(ordered(part["method"])):
+            colour = plt.cm.tab10(i % 10)
+            for split, style in (("train", "-"), ("test", "--")):
+                line = part[(part["method"] == method) & (part["split"] == split)].sort_values("horizon")
+                if len(line):
+                    ax.plot(line["horizon"], line["mean"], style, color=colour, marker=".",
+                            label=method if split == "train" else None)
+        ax.set_yscale("log")
+        ax.set_xlabel("horizon (steps, open loop)")
+        ax.set_ylabel("MSE / obs std^2")
+        ax.set_title(f"{env} (solid: training settings, dashed: test)", fontsize=8)
+        ax.legend(fontsize=6)
+    return save(fig, stem)
+
+
+def learning_curves_figure(logs: pd.DataFrame, stem: Path) -> list[Path]:
+    """Mean training return (MPC episodes in training settings) per iteration, mean over seeds."""
+    envs = list(dict.fromkeys(logs["env"]))
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        part = logs[(logs["env"] == env) & logs["train_return"].notna()]
+        for i, method in enumerate(ordered(part["method"])):
+            curve = part[part["method"] == method].groupby("iteration")["train_return"].mean()
+            ax.plot(curve.index, curve.to_numpy(), marker=".", color=plt.cm.tab10(i % 10), label=method)
+        ax.set_xlabel("iteration")
+        ax.set_ylabel("training return")
+        ax.set_title(env)
+        ax.legend(fontsize=6)
+    return save(fig, stem)
+
+
+def read_logs(paths) -> pd.DataFrame:
+    """Per-iteration training logs with env, method and seed from their run-directory paths."""
+    tables = []
+    for path in paths:
+        match = re.search(r"runs/([^/]+)/([^/]+)/seed(\d+)/log\.csv$", str(path))
+        if not match:
+            raise ValueError(f"{path}: not a results/runs/<env>/<method>/seed<n>/log.csv path")
+        tables.append(pd.read_csv(path).assign(env=match.group(1), method=match.group(2), seed=int(match.group(3))))
+    return pd.concat(tables, ignore_index=True)
+
+
+def write_all_figures(returns_summary: pd.DataFrame, prediction_summary: pd.DataFrame, pca: pd.DataFrame,
+                      logs: pd.DataFrame, envs: list[str], out_dir: str | Path) -> None:
+    out_dir = Path(out_dir)
+    for env in envs:
+        pca_figure(pca, env, out_dir / f"pca_{env}")
+    returns_figure(returns_summary, out_dir / "returns")
+    ablation_figure(returns_summary, out_dir / "ablations")
+    prediction_figure(prediction_summary, out_dir / "prediction")
+    learning_curves_figure(logs, out_dir / "learning_curves")

@@ -1,0 +1,126 @@
+"""The report stage on small known result tables: numbers checkable by hand, reproducible
+intervals, the claims' verdicts, and figures that exist."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hpm.cli import main
+from hpm.report import figures, tables
+from hpm.report.stats import bootstrap_ci, iqm
+
+
+def returns_rows(env, method, per_seed_setting):
+    """per_seed_setting: {seed: {setting: return}}, one episode each."""
+    return [{"env": env, "method": method, "seed": seed, "split": "test", "setting": setting, "episode": 0,
+             "return": value} for seed, settings in per_seed_setting.items() for setting, value in settings.items()]
+
+
+def known_returns():
+    rows = []
+    rows += returns_rows("pendulum", "hpm", {0: {"a": -100, "b": -300}, 1: {"a": -200, "b": -400}})
+    rows += returns_rows("pendulum", "hpm_k1", {0: {"a": -400, "b": -400}, 1: {"a": -500, "b": -500}})
+    rows += returns_rows("pendulum", "hpm_euclidean", {0: {"a": -150, "b": -150}, 1: {"a": -250, "b": -250}})
+    rows += returns_rows("halfcheetah", "hpm", {0: {"a": 120}, 1: {"a": 100}})
+    rows += returns_rows("halfcheetah", "ria", {0: {"a": 100}, 1: {"a": 80}})
+    rows += returns_rows("halfcheetah", "hpm_euclidean", {0: {"a": 200}, 1: {"a": 200}})
+    return pd.DataFrame(rows)
+
+
+def known_scores():
+    rows = []
+    for method, aris in (("hpm", (0.9, 0.7)), ("ria", (0.5, 0.6)), ("cadm", (0.3, 0.3)), ("tmcl", (0.0, 0.1))):
+        for seed, ari in enumerate(aris):
+            for split in ("train", "test"):
+                rows.append({"env": "pendulum", "method": method, "seed": seed, "split": split, "settings": 8,
+                             "points": 100, "ari": ari, "ami": ari / 2, "v_measure": ari / 4})
+    return pd.DataFrame(rows)
+
+
+def test_bootstrap_interval_is_reproducible_and_brackets_the_mean():
+    values = [1.0, 2.0, 4.0, 7.0]
+    low, high = bootstrap_ci(values, seed=0)
+    assert (low, high) == bootstrap_ci(values, seed=0)
+    assert 1.0 <= low < np.mean(values) < high <= 7.0
+    assert bootstrap_ci([3.0, 3.0]) == (3.0, 3.0)
+    assert all(np.isnan(bootstrap_ci([3.0])))
+
+
+def test_interquartile_mean_drops_the_outer_quarters():
+    assert iqm([1, 2, 3, 4, 5, 6, 7, 100]) == pytest.approx(np.mean([3, 4, 5, 6]))
+
+
+def test_returns_tables_by_hand():
+    summary = tables.returns_table(known_returns()).set_index(["env", "method"])
+    # hpm pendulum: seed means -200 and -300 -> mean -250; settings a (-150), b (-350): IQM of 2 = mean
+    assert summary.loc[("pendulum", "hpm"), "mean"] == -250
+    assert summary.loc[("pendulum", "hpm"), "seeds"] == 2 and summary.loc[("pendulum", "hpm"), "settings"] == 2
+    assert summary.loc[("pendulum", "hpm"), "iqm"] == pytest.approx(-250)
+    low, high = summary.loc[("pendulum", "hpm"), ["ci_low", "ci_high"]]
+    assert -300 <= low <= -250 <= high <= -200
+    by_setting = tables.returns_by_setting(known_returns()).set_index(["env", "method", "setting"])
+    assert by_setting.loc[("pendulum", "hpm", "b"), "mean"] == -350
+
+
+def test_clustering_table_and_paper_comparison_by_hand():
+    clustering = tables.clustering_table(known_scores())
+    row = clustering.set_index(["env", "method", "split"]).loc[("pendulum", "hpm", "test")]
+    assert row["ari"] == pytest.approx(0.8) and row["ami"] == pytest.approx(0.4) and row["seeds"] == 2
+    assert row["ari_ci_low"] >= 0.7 and row["ari_ci_high"] <= 0.9
+    comparison = tables.paper_vs_measured(clustering).set_index(["env", "method", "metric"])
+    assert comparison.loc[("pendulum", "hpm", "ari"), "paper"] == 0.971
+    assert comparison.loc[("pendulum", "hpm", "ari"), "difference"] == pytest.approx(0.8 - 0.971)
+    assert np.isnan(comparison.loc[("swimmer", "hpm", "ari"), "measured"])  # not run
+
+
+def test_claim_verdicts_from_the_measured_means():
+    summary = tables.returns_table(known_returns())
+    verdicts = tables.claims(summary, tables.clustering_table(known_scores())).set_index("claim")["verdict"]
+    assert verdicts["hpm_beats_ria_returns"] == "holds"        # halfcheetah 110 > 90 (ant not run)
+    assert verdicts["hpm_clusters_best"] == "holds"            # 0.8 > 0.55, 0.3, 0.05
+    assert verdicts["k_above_1_beats_k1"] == "holds"           # -250 > -450
+    assert verdicts["cde_beats_euclidean"] == "does not hold"  # halfcheetah: 110 < 200
+    empty = tables.claims(summary.iloc[0:0], tables.clustering_table(known_scores()).iloc[0:0])
+    assert set(empty["verdict"]) == {"not run"}
+
+
+def test_report_cli_writes_every_table_and_figure(tmp_path):
+    returns, scores = known_returns(), known_scores()
+    prediction = pd.DataFrame([{"env": env, "method": m, "seed": s, "split": split, "setting": "a", "horizon": h,
+                                "mse": 0.1 * h, "mse_normalized": 0.2 * h, "starts": 10}
+                               for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for s in (0, 1)
+                               for split in ("train", "test") for h in (1, 5)])
+    pca = pd.DataFrame([{"env": "pendulum", "method": m, "seed": 0, "split": split, "setting": f"mass{f}",
+                         "trajectory": 0, "timestep": t, "pc1": f + 0.01 * t, "pc2": -f}
+                        for m in ("hpm", "ria") for split in ("train", "test") for f in (0.5, 1.5) for t in range(5)])
+    paths = {}
+    for name, table in (("returns", returns), ("prediction", prediction), ("clustering", scores), ("pca", pca)):
+        paths[name] = tmp_path / f"{name}.csv"
+        table.to_csv(paths[name], index=False)
+    log_path = tmp_path / "results/runs/pendulum/hpm/seed0/log.csv"
+    log_path.parent.mkdir(parents=True)
+    pd.DataFrame({"iteration": [0, 1, 2], "train_return": [np.nan, -500, -300]}).to_csv(log_path, index=False)
+    out_tables, out_figures = tmp_path / "tables", tmp_path / "figures"
+    assert main(["report", "--returns", str(paths["returns"]), "--prediction", str(paths["prediction"]),
+                 "--clustering", str(paths["clustering"]), "--pca", str(paths["pca"]), "--logs", str(log_path),
+                 "--envs", "pendulum", "halfcheetah", "--tables", str(out_tables), "--figures", str(out_figures)]) == 0
+    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "claims"):
+        assert (out_tables / f"{name}.csv").stat().st_size > 0 and (out_tables / f"{name}.md").stat().st_size > 0
+    assert "0.800 [" in (out_tables / "clustering.md").read_text()
+    assert (out_tables / "clustering.tex").read_text().startswith("\\begin{tabular}")
+    for name in ("pca_pendulum", "pca_halfcheetah", "returns", "ablations", "prediction", "learning_curves"):
+        for suffix in (".png", ".pdf"):
+            assert (out_figures / f"{name}{suffix}").stat().st_size > 1000, name
+    # the same inputs give byte-identical tables (seeded intervals)
+    first = (out_tables / "clustering.csv").read_bytes()
+    main(["report", "--returns", str(paths["returns"]), "--prediction", str(paths["prediction"]),
+          "--clustering", str(paths["clustering"]), "--pca", str(paths["pca"]), "--logs", str(log_path),
+          "--envs", "pendulum", "--tables", str(out_tables), "--figures", str(out_figures)])
+    assert (out_tables / "clustering.csv").read_bytes() == first
+
+
+def test_logs_need_run_directory_paths(tmp_path):
+    path = tmp_path / "log.csv"
+    pd.DataFrame({"iteration": [0]}).to_csv(path, index=False)
+    with pytest.raises(ValueError, match="not a results/runs"):
+        figures.read_logs([path])
