@@ -72,6 +72,10 @@ training:               # RIA's budget (HPM builds on RIA): 20 iterations x 50 e
   weight_decay: 0.0
   episodes_per_iteration: 10
 
+threads:                # per job of the model-heavy rules (Snakemake's -j caps their sum)
+  train: 2
+  returns: 2
+
 planner:                # CEM as in all three baselines
   horizon: 30
   population: 200

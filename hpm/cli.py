@@ -107,7 +107,7 @@ def _report(args: argparse.Namespace) -> None:
 
 
 def _summary(args: argparse.Namespace) -> None:
-    from hpm.evaluation.summary import gap_closed, load_results, stage_times, summarize_test_returns
+    from hpm.evaluation.summary import gap_closed, load_results, method_times, stage_times, summarize_test_returns
 
     summary = summarize_test_returns(load_results(args.results, args.env))
     print(summary.to_markdown(index=False, floatfmt=".1f"))
@@ -117,6 +117,8 @@ def _summary(args: argparse.Namespace) -> None:
             print(f"{method}: closes {gap_closed(summary, args.env, method):.0%} of the gap from random to true_dynamics")
     print()
     print(stage_times(args.results, args.env).to_markdown(index=False, floatfmt=".1f"))
+    print()
+    print(method_times(args.results, args.env).to_markdown(index=False, floatfmt=".1f"))
 
 
 def _write_csv(table, path) -> None:

@@ -47,3 +47,15 @@ def test_stage_times_add_up_benchmark_files(tmp_path):
     assert table.loc["returns", "total_s"] == 5
     with pytest.raises(FileNotFoundError, match="no benchmark files for 'ant'"):
         stage_times(tmp_path, "ant")
+
+
+def test_method_times_per_method_from_benchmark_files(tmp_path):
+    from hpm.evaluation.summary import method_times
+
+    for method, seed, seconds in [("hpm", 0, 100.0), ("hpm", 1, 140.0), ("ria", 0, 90.0)]:
+        path = tmp_path / "benchmarks" / "train" / "pendulum" / method / f"seed{seed}.tsv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(f"s\th:m:s\n{seconds}\t0:01:40\n")
+    table = method_times(tmp_path, "pendulum").set_index("method")
+    assert table.loc["hpm", "seeds"] == 2 and table.loc["hpm", "mean_s"] == 120 and table.loc["hpm", "max_s"] == 140
+    assert table.loc["ria", "mean_s"] == 90

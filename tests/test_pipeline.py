@@ -1,19 +1,21 @@
 """The Snakemake pipeline on the smoke preset, run in a temporary directory."""
 
+import os
 import re
+import shutil
 import subprocess
 import sys
-
-import pytest
+from pathlib import Path
 
 import pandas as pd
+import pytest
 
 import hpm.pipeline as pipeline
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
 
 pytestmark = pytest.mark.pipeline
-REPO = __import__("pathlib").Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parent.parent
 SMOKE = REPO / "workflow" / "presets" / "smoke.yaml"
 
 
@@ -137,3 +139,35 @@ def test_smoke_run_reports_every_table_and_figure(smoke_run):
     snakemake(smoke_run, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 100_000 and "pca_pendulum.png" in html and "claims.csv" in html
+
+
+def run(cwd, *command):
+    result = subprocess.run(command, cwd=cwd, capture_output=True, text=True,
+                            env={**os.environ, "DVC_NO_ANALYTICS": "1"})
+    if result.returncode != 0:
+        raise AssertionError(f"{' '.join(command)} failed:\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+def test_dvc_round_trip_restores_results_that_snakemake_accepts(smoke_run, tmp_path):
+    """Record and push a run's results, clone, pull: the same bytes, and nothing to recompute."""
+    dvc = str(Path(sys.executable).with_name("dvc"))
+    project, clone = tmp_path / "project", tmp_path / "clone"
+    shutil.copytree(smoke_run / "results", project / "results")
+    run(tmp_path, "git", "init", "-q", str(project))
+    run(project, dvc, "init", "-q")
+    run(project, dvc, "config", "core.analytics", "false")
+    run(project, dvc, "remote", "add", "-d", "local", "../dvc-storage")  # beside the repository, as in ours
+    run(project, dvc, "add", "-q", "results")  # the README's record-and-push command
+    run(project, dvc, "push", "-q")
+    run(project, "git", "add", "-A")
+    run(project, "git", "-c", "user.name=test", "-c", "user.email=test@example.org", "commit", "-q", "-m", "results")
+    run(tmp_path, "git", "clone", "-q", str(project), str(clone))
+    assert not (clone / "results").exists()
+    run(clone, dvc, "pull", "-q")
+    original = {p.relative_to(project): p.read_bytes() for p in (project / "results").rglob("*") if p.is_file()}
+    restored = {p.relative_to(clone): p.read_bytes() for p in (clone / "results").rglob("*") if p.is_file()}
+    assert restored == original
+    # DVC does not keep mtimes: --touch marks the restored outputs current, then nothing is to be done
+    snakemake(clone, "-j1", "all", "--touch")
+    assert "Nothing to be done" in snakemake(clone, "-n", "all").stdout

@@ -62,3 +62,13 @@ def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
         raise FileNotFoundError(f"no benchmark files for {env!r} under {results_dir}/benchmarks")
     table = pd.DataFrame(rows).groupby("stage")["seconds"].agg(jobs="count", total_s="sum", mean_s="mean")
     return table.reset_index()
+
+
+def method_times(results_dir: str | Path, env: str, stage: str = "train") -> pd.DataFrame:
+    """Per method: jobs, mean and max wall seconds of one stage (default: training), from the
+    benchmark files results/benchmarks/{stage}/{env}/{method}/seed{seed}.tsv."""
+    rows = [{"method": path.parent.name, "seconds": float(pd.read_csv(path, sep="\t")["s"].iloc[0])}
+            for path in sorted(Path(results_dir, "benchmarks", stage, env).glob("*/seed*.tsv"))]
+    if not rows:
+        raise FileNotFoundError(f"no {stage} benchmark files for {env!r} under {results_dir}/benchmarks")
+    return pd.DataFrame(rows).groupby("method")["seconds"].agg(seeds="count", mean_s="mean", max_s="max").reset_index()

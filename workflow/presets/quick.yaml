@@ -26,6 +26,8 @@ evaluation:
   episodes_per_setting: 1
   return_splits: [test]           # the unseen settings only: half the planning of [test, train]
   prediction_horizons: [1, 5, 10]
-# The paper's four methods and the references; of the Figure 5 ablations, k = 1 and k = 5
-# beside the default k = 3 (pendulum) and the Euclidean similarity (both envs).
-methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k5, hpm_euclidean]
+# The paper's four methods and the references; of the Figure 5 ablations, k = 1 beside the
+# default k = 3 and the Euclidean similarity, on pendulum (the full sweep is config.yaml's).
+methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
+method_table:
+  hpm_euclidean: {envs: [pendulum]}

@@ -28,6 +28,9 @@ training:
   batch_size: 32
   segments_per_trajectory: 2
   episodes_per_iteration: 2
+threads:               # tiny models: two one-thread jobs at a time beat one two-thread job
+  train: 1
+  returns: 1
 planner:
   horizon: 5
   population: 20

@@ -15,7 +15,7 @@ rule returns:
         "results/logs/returns/{env}/{method}/seed{seed}.log",
     benchmark:
         "results/benchmarks/returns/{env}/{method}/seed{seed}.tsv"
-    threads: 2
+    threads: config["threads"]["returns"]
     resources:
         mem_mb=4000,
         runtime=12 * 60,

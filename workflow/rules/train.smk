@@ -14,7 +14,7 @@ rule train:
         "results/logs/train/{env}/{method}/seed{seed}.log",
     benchmark:
         "results/benchmarks/train/{env}/{method}/seed{seed}.tsv"
-    threads: 2
+    threads: config["threads"]["train"]
     resources:
         mem_mb=4000,
         runtime=24 * 60,

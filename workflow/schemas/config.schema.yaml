@@ -3,7 +3,7 @@ title: hpm-repro configuration
 description: config.yaml merged with any --configfile preset overlays.
 type: object
 additionalProperties: false
-required: [base_seed, seeds, envs, episode_length, settings, collect, methods, method_table, model, training, planner, evaluation]
+required: [base_seed, seeds, envs, episode_length, settings, collect, methods, method_table, model, training, threads, planner, evaluation]
 
 $defs:
   factor_list:
@@ -136,6 +136,14 @@ properties:
       learning_rate: {type: number, exclusiveMinimum: 0}
       weight_decay: {type: number, minimum: 0}
       episodes_per_iteration: {$ref: "#/$defs/positive_int"}
+  threads:
+    description: threads per job of the train and returns rules
+    type: object
+    additionalProperties: false
+    required: [train, returns]
+    properties:
+      train: {$ref: "#/$defs/positive_int"}
+      returns: {$ref: "#/$defs/positive_int"}
   planner:
     type: object
     additionalProperties: false

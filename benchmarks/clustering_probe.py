@@ -1,0 +1,71 @@
+"""How well a method's z clusters after fitting on the collect stage's random-action data
+alone (no MPC iterations): a fast probe of context-learning settings.
+
+    python benchmarks/clustering_probe.py --env pendulum --kind hpm --epochs 100 \
+        --option relation_weight=10 [--results results] [--seed 0]
+
+Reads results/data/{env}/{train,heldout,test}/*.npz (run the collect stage first), fits the
+world model as iteration 0 of the train stage does (the quick preset's model unless told
+otherwise), and prints ARI, AMI and V-measure of k-means on z for the heldout (training
+settings) and test splits, with the fit's wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from hpm.data.episodes import Episodes
+from hpm.data.transitions import TransitionSet
+from hpm.evaluation.clustering import evaluate_clustering
+from hpm.evaluation.embeddings import evaluate_embeddings
+from hpm.models.dynamics import DynamicsConfig
+from hpm.training import loop
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="pendulum")
+    parser.add_argument("--kind", default="hpm")
+    parser.add_argument("--option", action="append", default=[], help="method option key=JSON value")
+    parser.add_argument("--epochs", type=int, default=100)
+    parser.add_argument("--hidden", type=int, default=128)
+    parser.add_argument("--layers", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--results", default="results")
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    options = {key: json.loads(value) for key, value in (o.split("=", 1) for o in args.option)}
+    data_dir = Path(args.results) / "data" / args.env
+    split_files = {split: [Episodes.load(p) for p in sorted((data_dir / split).glob("*.npz"))]
+                   for split in ("train", "heldout", "test")}
+    if not all(split_files.values()):
+        raise SystemExit(f"no collected data under {data_dir}: run the collect stage first")
+    train_files = split_files["train"]
+    config = loop.TrainConfig(env=args.env, method=args.kind, method_kind=args.kind, seed=args.seed, base_seed=0,
+                              episode_length=len(train_files[0].rewards), train_settings=[],
+                              method_options=options, epochs=args.epochs,
+                              dynamics=DynamicsConfig(hidden=args.hidden, layers=args.layers))
+    data = TransitionSet.from_episodes(train_files, config.history_length)
+    world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)
+    optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
+    started = time.perf_counter()
+    losses = loop.fit(world, optimizer, data, config, np.random.default_rng(args.seed))
+    seconds = time.perf_counter() - started
+    embeddings = evaluate_embeddings(args.env, args.kind, args.seed, world.eval(),
+                                     {"train": split_files["heldout"], "test": split_files["test"]},
+                                     config.history_length, stride=5)
+    scores, _ = evaluate_clustering(embeddings)
+    print(f"{args.env} {args.kind} {options} epochs={args.epochs}: fit {seconds:.1f} s, "
+          f"prediction loss {losses['loss_prediction']:.3f}")
+    print(scores[["split", "settings", "points", "ari", "ami", "v_measure"]].to_string(index=False, float_format="%.3f"))
+
+
+if __name__ == "__main__":
+    main()
