@@ -27,6 +27,7 @@ def ordered(methods) -> list[str]:
 
 
 def save(fig, stem: Path) -> list[Path]:
+    fig.tight_layout()
     written = []
     for suffix in (".png", ".pdf"):
         path = stem.with_suffix(suffix)

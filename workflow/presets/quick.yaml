@@ -31,3 +31,6 @@ evaluation:
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
 method_table:
   hpm_euclidean: {envs: [pendulum]}
+threads:                # two one-thread jobs at a time keep both cores busier than one two-thread job
+  train: 1
+  returns: 1
