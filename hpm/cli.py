@@ -100,9 +100,9 @@ def _report(args: argparse.Namespace) -> None:
         returns = pd.concat([returns, random_action_returns([Episodes.load(p) for p in args.random_data])],
                             ignore_index=True)
     prediction, scores = tables.load_csvs(args.prediction), tables.load_csvs(args.clustering)
-    tables.write_all_tables(returns, prediction, scores, args.tables)
-    figures.write_all_figures(tables.returns_table(returns), tables.prediction_table(prediction),
-                              tables.load_csvs(args.pca), figures.read_logs(args.logs), args.envs, args.figures)
+    returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, args.tables)
+    figures.write_all_figures(returns_summary, prediction_summary, tables.load_csvs(args.pca),
+                              figures.read_logs(args.logs), args.envs, args.figures)
     print(f"wrote tables to {args.tables} and figures to {args.figures}")
 
 
@@ -127,6 +127,18 @@ def _write_csv(table, path) -> None:
     with atomic_path(path) as tmp:
         table.to_csv(tmp, index=False)
     print(f"wrote {len(table)} rows to {path}")
+
+
+def _model_on_heldout_data_stage(stages, name: str, help_text: str, run) -> argparse.ArgumentParser:
+    """A stage that reads a trained model and the held-out data (see _model_on_heldout_data)."""
+    stage = stages.add_parser(name, help=help_text)
+    stage.add_argument("--model", required=True)
+    stage.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
+    stage.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
+    stage.add_argument("--out", required=True)
+    stage.add_argument("--threads", type=int, default=1)
+    stage.set_defaults(run=run)
+    return stage
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -156,23 +168,11 @@ def build_parser() -> argparse.ArgumentParser:
     returns.add_argument("--threads", type=int, default=1)
     returns.set_defaults(run=_returns)
 
-    prediction = stages.add_parser("prediction", help="prediction error on held-out data")
-    prediction.add_argument("--model", required=True)
-    prediction.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
-    prediction.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
+    prediction = _model_on_heldout_data_stage(stages, "prediction", "prediction error on held-out data", _prediction)
     prediction.add_argument("--horizons", nargs="+", type=int, required=True)
-    prediction.add_argument("--out", required=True)
-    prediction.add_argument("--threads", type=int, default=1)
-    prediction.set_defaults(run=_prediction)
 
-    embeddings = stages.add_parser("embeddings", help="the learned z on held-out episodes")
-    embeddings.add_argument("--model", required=True)
-    embeddings.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
-    embeddings.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
+    embeddings = _model_on_heldout_data_stage(stages, "embeddings", "the learned z on held-out episodes", _embeddings)
     embeddings.add_argument("--stride", type=int, required=True, help="steps between embedded steps")
-    embeddings.add_argument("--out", required=True)
-    embeddings.add_argument("--threads", type=int, default=1)
-    embeddings.set_defaults(run=_embeddings)
 
     clustering = stages.add_parser("clustering", help="k-means scores (ARI, AMI, V-measure) and PCA of z")
     clustering.add_argument("--embeddings", required=True)

@@ -52,12 +52,17 @@ def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
     return pd.concat(tables + [random_action_returns(files)], ignore_index=True)
 
 
+def _benchmark_seconds(path: Path) -> float:
+    """Wall seconds of one job from its Snakemake benchmark TSV."""
+    return float(pd.read_csv(path, sep="\t")["s"].iloc[0])
+
+
 def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Per stage: jobs, total and mean wall seconds, from Snakemake's benchmark files of an env."""
     rows = []
     for path in sorted(Path(results_dir, "benchmarks").glob(f"*/{env}/**/*.tsv")):
         stage = path.relative_to(Path(results_dir, "benchmarks")).parts[0]
-        rows.append({"stage": stage, "seconds": float(pd.read_csv(path, sep="\t")["s"].iloc[0])})
+        rows.append({"stage": stage, "seconds": _benchmark_seconds(path)})
     if not rows:
         raise FileNotFoundError(f"no benchmark files for {env!r} under {results_dir}/benchmarks")
     table = pd.DataFrame(rows).groupby("stage")["seconds"].agg(jobs="count", total_s="sum", mean_s="mean")
@@ -67,7 +72,7 @@ def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
 def method_times(results_dir: str | Path, env: str, stage: str = "train") -> pd.DataFrame:
     """Per method: jobs, mean and max wall seconds of one stage (default: training), from the
     benchmark files results/benchmarks/{stage}/{env}/{method}/seed{seed}.tsv."""
-    rows = [{"method": path.parent.name, "seconds": float(pd.read_csv(path, sep="\t")["s"].iloc[0])}
+    rows = [{"method": path.parent.name, "seconds": _benchmark_seconds(path)}
             for path in sorted(Path(results_dir, "benchmarks", stage, env).glob("*/seed*.tsv"))]
     if not rows:
         raise FileNotFoundError(f"no {stage} benchmark files for {env!r} under {results_dir}/benchmarks")

@@ -77,6 +77,20 @@ def _mean_return(returns: pd.DataFrame, env: str, method: str) -> float | None:
     return float(row["mean"].iloc[0]) if len(row) else None
 
 
+def _returns_comparison(returns: pd.DataFrame, better: str, worse: str, envs: tuple[str, ...],
+                        describe) -> tuple[str, str] | None:
+    """Whether `better`'s mean test return beats `worse`'s in every env of `envs` that has both,
+    with the evidence (describe(env, better_value, worse_value) per env); None if none has both."""
+    found = {env: (_mean_return(returns, env, better), _mean_return(returns, env, worse)) for env in envs}
+    done = {env: v for env, v in found.items() if None not in v}
+    if not done:
+        return None
+    text = "; ".join(describe(env, b, w) for env, (b, w) in done.items())
+    missing = sorted(set(found) - set(done))
+    verdict = HOLDS if all(b > w for b, w in done.values()) else FAILS
+    return verdict, text + (f"; not run: {', '.join(missing)}" if missing else "")
+
+
 def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
     """Each of the paper's claims with a verdict from the measured means (hpm.report.paper.CLAIMS):
     holds, does not hold, or not run (a method or env the claim needs has no results)."""
@@ -86,15 +100,9 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
         rows.append({"claim": claim, "statement": paper.CLAIMS[claim], "verdict": verdict, "evidence": evidence})
 
     # 1. HPM above RIA in returns, ant and halfcheetah
-    found = {env: (_mean_return(returns, env, "hpm"), _mean_return(returns, env, "ria")) for env in ("ant", "halfcheetah")}
-    done = {env: v for env, v in found.items() if None not in v}
-    if not done:
-        add("hpm_beats_ria_returns", NOT_RUN, "no hpm and ria returns for ant or halfcheetah")
-    else:
-        text = "; ".join(f"{env}: hpm {h:.1f} vs ria {r:.1f} ({(h - r) / abs(r):+.0%} of RIA's magnitude)" for env, (h, r) in done.items())
-        verdict = HOLDS if all(h > r for h, r in done.values()) else FAILS
-        missing = sorted(set(found) - set(done))
-        add("hpm_beats_ria_returns", verdict, text + (f"; not run: {', '.join(missing)}" if missing else ""))
+    result = _returns_comparison(returns, "hpm", "ria", ("ant", "halfcheetah"), lambda env, h, r: (
+        f"{env}: hpm {h:.1f} vs ria {r:.1f} ({(h - r) / abs(r):+.0%} of RIA's magnitude)"))
+    add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
 
     # 2. HPM clusters best, per env with all four methods
     test = clustering[clustering["split"] == "test"].set_index(["env", "method"])["ari"]
@@ -119,16 +127,9 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
         add("k_above_1_beats_k1", HOLDS if all(v > values[1] for k, v in values.items() if k > 1) else FAILS, text)
 
     # 4. CDE above Euclidean
-    pairs = {env: (_mean_return(returns, env, "hpm"), _mean_return(returns, env, "hpm_euclidean"))
-             for env in ("pendulum", "halfcheetah")}
-    done = {env: v for env, v in pairs.items() if None not in v}
-    if not done:
-        add("cde_beats_euclidean", NOT_RUN, "no hpm and hpm_euclidean returns for pendulum or halfcheetah")
-    else:
-        text = "; ".join(f"{env}: cde {c:.1f} vs euclidean {e:.1f}" for env, (c, e) in done.items())
-        missing = sorted(set(pairs) - set(done))
-        add("cde_beats_euclidean", HOLDS if all(c > e for c, e in done.values()) else FAILS,
-            text + (f"; not run: {', '.join(missing)}" if missing else ""))
+    result = _returns_comparison(returns, "hpm", "hpm_euclidean", ("pendulum", "halfcheetah"), lambda env, c, e: (
+        f"{env}: cde {c:.1f} vs euclidean {e:.1f}"))
+    add("cde_beats_euclidean", *(result or (NOT_RUN, "no hpm and hpm_euclidean returns for pendulum or halfcheetah")))
     return pd.DataFrame(rows)
 
 
@@ -171,7 +172,9 @@ def write_table(table: pd.DataFrame, stem: Path, markdown: pd.DataFrame | None =
     return written
 
 
-def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd.DataFrame, out_dir: str | Path) -> None:
+def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd.DataFrame,
+                     out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Writes every table; returns the returns and prediction summaries, which the figures plot."""
     out_dir = Path(out_dir)
     clustering = clustering_table(scores)
     summary = returns_table(returns)
@@ -182,3 +185,4 @@ def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd
     write_table(prediction_summary, out_dir / "prediction")
     write_table(paper_vs_measured(clustering), out_dir / "paper_vs_measured", latex=True)
     write_table(claims(summary, clustering), out_dir / "claims")
+    return summary, prediction_summary
