@@ -26,11 +26,9 @@ evaluation:
   episodes_per_setting: 1
   return_splits: [test]           # the unseen settings only: half the planning of [test, train]
   prediction_horizons: [1, 5, 10]
-# The paper's four methods and the references; of the Figure 5 ablations, k = 1 beside the
-# default k = 3 and the Euclidean similarity, on pendulum (the full sweep is config.yaml's).
-methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
-method_table:
-  hpm_euclidean: {envs: [pendulum]}
+# The paper's four methods, the references, and all of Figure 5's ablations: k = 1..5 on
+# pendulum, the Euclidean similarity on pendulum and halfcheetah (config.yaml's method table).
+methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, hpm_k4, hpm_k5, hpm_euclidean]
 threads:                # two one-thread jobs at a time keep both cores busier than one two-thread job
   train: 1
   returns: 1
