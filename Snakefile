@@ -18,6 +18,11 @@ include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/report.smk"
 
 
+# `all` only gathers targets: on a cluster it runs in the submitting process.
+localrules:
+    all,
+
+
 rule all:
     input:
         collected_data(),

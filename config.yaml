@@ -75,6 +75,7 @@ training:               # RIA's budget (HPM builds on RIA): 20 iterations x 50 e
 threads:                # per job of the model-heavy rules (Snakemake's -j caps their sum)
   train: 2
   returns: 2
+device: auto            # train and returns: CUDA where torch sees a GPU, else the CPU (or: cpu, cuda)
 
 planner:                # CEM as in all three baselines
   horizon: 30

@@ -28,13 +28,17 @@ def _train(args: argparse.Namespace) -> None:
     from hpm.data.episodes import Episodes
     from hpm.training.loop import TrainConfig, train
 
+    from hpm.device import resolve_device
+
     config = TrainConfig.from_dict(json.loads(args.spec))
-    train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads)
+    train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads,
+          device=resolve_device(args.device))
 
 
 def _returns(args: argparse.Namespace) -> None:
     import torch
 
+    from hpm.device import resolve_device
     from hpm.evaluation.returns import evaluate_returns
     from hpm.planning.cem import CEMConfig
     from hpm.training.loop import load_world
@@ -42,8 +46,8 @@ def _returns(args: argparse.Namespace) -> None:
     torch.set_num_threads(args.threads)
     spec = json.loads(args.spec)
     spec["planner"] = CEMConfig(**spec["planner"])
-    world = load_world(args.model)[0] if args.model else None
-    table = evaluate_returns(world=world, **spec)
+    world = load_world(args.model, args.fingerprint)[0] if args.model else None
+    table = evaluate_returns(world=world, device=resolve_device(args.device), **spec)
     _write_csv(table, args.out)
 
 
@@ -55,7 +59,7 @@ def _model_on_heldout_data(args: argparse.Namespace):
     from hpm.training.loop import load_world
 
     torch.set_num_threads(args.threads)
-    world, config = load_world(args.model)
+    world, config = load_world(args.model, args.fingerprint)
     splits = {"train": [Episodes.load(p) for p in args.train_data], "test": [Episodes.load(p) for p in args.test_data]}
     return world, config, splits
 
@@ -133,6 +137,7 @@ def _model_on_heldout_data_stage(stages, name: str, help_text: str, run) -> argp
     """A stage that reads a trained model and the held-out data (see _model_on_heldout_data)."""
     stage = stages.add_parser(name, help=help_text)
     stage.add_argument("--model", required=True)
+    stage.add_argument("--fingerprint", help="refuse a model whose training config has another fingerprint")
     stage.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
     stage.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
     stage.add_argument("--out", required=True)
@@ -159,11 +164,14 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--data", nargs="+", required=True, help="the training split's data files")
     train.add_argument("--run-dir", required=True)
     train.add_argument("--threads", type=int, default=1)
+    train.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
     train.set_defaults(run=_train)
 
     returns = stages.add_parser("returns", help="MPC episodes in the evaluation settings")
     returns.add_argument("--spec", required=True, help="JSON of evaluate_returns' arguments")
     returns.add_argument("--model", help="trained model.pt; omit to plan in the true dynamics")
+    returns.add_argument("--fingerprint", help="refuse a model whose training config has another fingerprint")
+    returns.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
     returns.add_argument("--out", required=True)
     returns.add_argument("--threads", type=int, default=1)
     returns.set_defaults(run=_returns)

@@ -96,6 +96,13 @@ def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, A
     }
 
 
+def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:
+    """What the evaluation stages check a model file against (TrainConfig.fingerprint)."""
+    from hpm.training.loop import TrainConfig
+
+    return TrainConfig.from_dict(train_spec(config, env, method, seed)).fingerprint()
+
+
 def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:
     mp = _model_and_planner(config)
     return {

@@ -60,6 +60,11 @@ def set_key(config, dotted, value):
         ("planner.elites", 500, "planner.elites", "exceeds planner.population"),
         ("planner.particles", 7, "planner.particles", "not a multiple of model.ensemble_size"),
         ("training.iterations", 0, "training.iterations", "less than the minimum"),
+        ("training.epochs", -3, "training.epochs", "less than the minimum"),
+        ("seeds", [0, -1], "seeds.1", "less than the minimum"),
+        ("threads.train", 0, "threads.train", "less than the minimum"),
+        ("evaluation.return_splits", [], "evaluation.return_splits", "should be non-empty"),
+        ("device", "tpu", "device", "'tpu' is not one of"),
     ],
 )
 def test_bad_config_names_the_key(config, key, value, named, fragment):

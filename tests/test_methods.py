@@ -168,7 +168,7 @@ def test_ria_terms_reach_the_encoder_and_its_backward_model():
     losses = w.method.loss(w.dynamics, random_batch())
     for name in ("prediction", "backward", "relation", "intervention"):
         assert grads_of(losses[name], w.method.encoder)[0] > 0, name
-    assert float(losses["intervention"]) > 0
+    assert float(losses["intervention"].detach()) > 0
     # the intervention distance counts the backward model's direct effect too
     assert grads_of(losses["intervention"], w.method.backward_model)[0] > 0
     expected = (losses["prediction"] + 0.5 * losses["backward"] + losses["relation"] + losses["intervention"])

@@ -1,4 +1,12 @@
-"""Dynamics model fitting, the training loop's checkpoint/resume, and model files."""
+"""Dynamics model fitting, the training loop's checkpoint/resume (also after a real kill),
+divergence, model files from another config, and the compute device."""
+
+import dataclasses
+import json
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pandas as pd
@@ -6,8 +14,11 @@ import pytest
 import torch
 
 import hpm.training.loop as loop
+from hpm import cli
 from hpm.data.episodes import Episodes, collect_random_episodes
 from hpm.data.transitions import TransitionSet
+from hpm.device import resolve_device
+from hpm.evaluation.returns import evaluate_returns
 from hpm.methods import Dims
 from hpm.models.dynamics import DynamicsConfig
 from hpm.models.world import WorldModel
@@ -138,3 +149,111 @@ def test_histories_hold_the_previous_pairs(initial_data):
     torch.testing.assert_close(data.histories[t, :, 3:], data.actions[2:12])
     assert torch.all(data.histories[25] == 0)  # the second episode starts afresh
     assert data.num_trajectories == 4
+
+
+def write_data(initial_data, folder):
+    paths = []
+    for i, episodes in enumerate(initial_data):
+        paths.append(str(folder / f"train{i}.npz"))
+        episodes.save(paths[-1])
+    return paths
+
+
+def train_command(config, data_paths, run_dir):
+    spec = json.dumps(dataclasses.asdict(config))
+    return [sys.executable, "-m", "hpm", "train", "--spec", spec, "--data", *data_paths, "--run-dir", str(run_dir)]
+
+
+def test_killed_training_process_resumes_to_the_same_model(tmp_path, initial_data):
+    """SIGKILL a real training process after a checkpoint; rerun it: it resumes and ends where an
+    uninterrupted run ends, bit for bit."""
+    config = tiny_config(iterations=4)
+    data = write_data(initial_data, tmp_path)
+    subprocess.run(train_command(config, data, tmp_path / "whole"), check=True, capture_output=True)
+
+    killed = tmp_path / "killed"
+    process = subprocess.Popen(train_command(config, data, killed), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    checkpoint = killed / "checkpoint" / "last.pt"
+    while not checkpoint.exists() and process.poll() is None:
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert checkpoint.exists() and not (killed / "model.pt").exists()  # killed between iterations 0 and 3
+    resumed = subprocess.run(train_command(config, data, killed), check=True, capture_output=True, text=True)
+    assert "resuming from iteration" in resumed.stdout
+
+    whole, again = model_state(tmp_path / "whole" / "model.pt"), model_state(killed / "model.pt")
+    for key in whole:
+        torch.testing.assert_close(again[key], whole[key], rtol=0, atol=0, msg=key)
+    logs = [pd.read_csv(d / "log.csv").drop(columns="wall_time_s") for d in (tmp_path / "whole", killed)]
+    pd.testing.assert_frame_equal(*logs)
+
+
+def test_diverging_training_names_the_run_and_keeps_its_checkpoint(tmp_path, initial_data, monkeypatch, capsys):
+    """A NaN loss in iteration 1 stops the job with an error naming the run; iteration 0's
+    checkpoint stays and no model file appears."""
+    real_fit = loop.fit
+
+    def nan_in_iteration_1(world, optimizer, data, config, rng, iteration=0):
+        if iteration == 1:
+            real_loss = world.method.loss
+            world.method.loss = lambda *a, **k: {**real_loss(*a, **k), "total": torch.tensor(float("nan"))}
+        return real_fit(world, optimizer, data, config, rng, iteration)
+
+    monkeypatch.setattr(loop, "fit", nan_in_iteration_1)
+    config = tiny_config(iterations=2)
+    data = write_data(initial_data, tmp_path)
+    spec = json.dumps(dataclasses.asdict(config))
+    assert cli.main(["train", "--spec", spec, "--data", *data, "--run-dir", str(tmp_path / "run")]) == 2
+    message = capsys.readouterr().err
+    assert "pendulum/oracle/seed0: loss diverged" in message and "epoch 0" in message
+    assert torch.load(tmp_path / "run" / "checkpoint" / "last.pt", weights_only=False)["iteration"] == 0
+    assert not (tmp_path / "run" / "model.pt").exists()
+
+
+def test_evaluation_refuses_a_model_from_another_config(tmp_path, initial_data, capsys):
+    train(tiny_config(iterations=1), initial_data, tmp_path / "run")
+    model = tmp_path / "run" / "model.pt"
+    expected = tiny_config(iterations=1, epochs=3).fingerprint()
+    with pytest.raises(TrainingError, match="model.pt was trained with another config"):
+        load_world(model, expected)
+    assert load_world(model, tiny_config(iterations=1).fingerprint())[1] == tiny_config(iterations=1)
+    data = write_data(initial_data, tmp_path)
+    out = tmp_path / "prediction.csv"
+    code = cli.main(["prediction", "--model", str(model), "--fingerprint", expected, "--train-data", data[0],
+                     "--test-data", data[1], "--horizons", "1", "--out", str(out)])
+    assert code == 2 and "trained with another config" in capsys.readouterr().err
+    assert model.exists() and not out.exists()  # the model is kept; nothing half-written
+
+
+def test_damaged_checkpoint_is_named(tmp_path, initial_data):
+    (tmp_path / "checkpoint").mkdir()
+    (tmp_path / "checkpoint" / "last.pt").write_bytes(b"\x00" * 100)
+    with pytest.raises(TrainingError, match="checkpoint .*last.pt is unreadable"):
+        train(tiny_config(iterations=1), initial_data, tmp_path)
+    assert (tmp_path / "checkpoint" / "last.pt").read_bytes() == b"\x00" * 100  # left for the user to inspect
+
+
+def test_device_resolution():
+    assert resolve_device("cpu") == torch.device("cpu")
+    assert resolve_device("auto") == torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    with pytest.raises(ValueError, match="config key 'device': 'tpu' is not one of"):
+        resolve_device("tpu")
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="torch sees no CUDA device"):
+            resolve_device("cuda")
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA GPU")
+def test_cpu_and_gpu_training_and_planning_agree(tmp_path, initial_data):
+    """The same config on CPU and GPU: the losses of the first fit agree closely; later iterations
+    plan on different floating-point paths, so returns agree only within a tolerance."""
+    config = tiny_config(iterations=2, method="hpm", method_kind="hpm", method_options={})
+    worlds = {d: train(config, initial_data, tmp_path / d, device=d) for d in ("cpu", "cuda")}
+    logs = {d: pd.read_csv(tmp_path / d / "log.csv") for d in worlds}
+    assert np.isclose(logs["cpu"]["loss_total"][0], logs["cuda"]["loss_total"][0], rtol=1e-3)
+    spec = dict(env_name="pendulum", method="hpm", seed=0, base_seed=0, splits={"test": config.train_settings},
+                episodes_per_setting=1, episode_length=25, planner=config.planner, history_length=10, particles=2)
+    returns = {d: evaluate_returns(world=load_world(tmp_path / d / "model.pt")[0], device=d, **spec) for d in worlds}
+    assert np.allclose(returns["cpu"]["return"], returns["cuda"]["return"], rtol=0.2, atol=20)

@@ -13,19 +13,9 @@ import pytest
 import hpm.pipeline as pipeline
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
+from workflow_runs import REPO, SMOKE, snakemake
 
 pytestmark = pytest.mark.pipeline
-REPO = Path(__file__).resolve().parent.parent
-SMOKE = REPO / "workflow" / "presets" / "smoke.yaml"
-
-
-def snakemake(workdir, *args, check=True):
-    command = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-               "--configfile", str(SMOKE), *args]
-    result = subprocess.run(command, capture_output=True, text=True)
-    if check and result.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{result.stdout}\n{result.stderr}")
-    return result
 
 
 def expected_data_files():
@@ -33,13 +23,6 @@ def expected_data_files():
     return {
         path for env in config["envs"] for split in pipeline.DATA_SPLITS for path in pipeline.data_files(config, env, split)
     }, config
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    workdir = tmp_path_factory.mktemp("smoke")
-    snakemake(workdir, "-j2", "all")
-    return workdir
 
 
 def test_dry_run_lists_every_collect_job(tmp_path):

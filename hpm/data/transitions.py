@@ -6,6 +6,7 @@ oldest first, zero-padded at the start of an episode (baselines.md: K = 10).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -44,6 +45,11 @@ class TransitionSet:
 
     def __len__(self) -> int:
         return len(self.observations)
+
+    def to(self, device: torch.device | str) -> "TransitionSet":
+        """The same transitions with every tensor on `device`."""
+        return dataclasses.replace(self, **{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)
+                                            if isinstance(getattr(self, f.name), torch.Tensor)})
 
     @property
     def num_trajectories(self) -> int:

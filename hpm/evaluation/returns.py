@@ -17,10 +17,11 @@ from hpm.settings import setting_id
 
 def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],
                      episodes_per_setting: int, episode_length: int, planner: CEMConfig, history_length: int,
-                     world=None, particles: int = 20, rows_per_pass: int = 0) -> pd.DataFrame:
+                     world=None, particles: int = 20, rows_per_pass: int = 0,
+                     device: torch.device | str = "cpu") -> pd.DataFrame:
     """One row per episode: env, method, seed, split, setting, episode, return.
 
-    `world` is a trained WorldModel, or None to plan in the true dynamics.
+    `world` is a trained WorldModel, or None to plan in the true dynamics; planning runs on `device`.
     """
     jobs = [(split, s, k) for split, settings in splits.items() for s in settings for k in range(episodes_per_setting)]
     settings = [s for _, s, _ in jobs]
@@ -30,9 +31,11 @@ def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, spli
         factory = true_objective_factory(env_name, settings)
         act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
     else:
+        world = world.to(device)
         factory = model_objective_factory(world, env_name, particles, rows_per_pass)
         act_dim = world.dims.act_dim
-    episodes = run_episodes(env_name, settings, episode_length, MPC(factory, planner, act_dim), seeds, history_length)
+    policy = MPC(factory, planner, act_dim, device)
+    episodes = run_episodes(env_name, settings, episode_length, policy, seeds, history_length)
     return pd.DataFrame([
         {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
          "return": float(e.rewards.sum())}

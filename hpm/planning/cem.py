@@ -39,12 +39,13 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
     if len(generators) != n:
         raise ValueError(f"one generator per problem: {len(generators)} for {n}")
     var = torch.full_like(mean, config.init_var)
-    noise = torch.empty((n, config.population) + mean.shape[1:], dtype=mean.dtype, device=mean.device)
+    # drawn on the CPU from each problem's generator: the same samples on any device
+    noise = torch.empty((n, config.population) + mean.shape[1:], dtype=mean.dtype)
     for _ in range(config.iterations):
         capped_var = torch.minimum(var, torch.minimum((mean - lower) / 2, (upper - mean) / 2) ** 2)
         for i, generator in enumerate(generators):
             torch.nn.init.trunc_normal_(noise[i], 0.0, 1.0, -2.0, 2.0, generator=generator)
-        samples = mean[:, None] + capped_var.sqrt()[:, None] * noise
+        samples = mean[:, None] + capped_var.sqrt()[:, None] * noise.to(mean.device)
         values = objective(samples)
         values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
         elite_index = values.topk(config.elites, dim=1).indices

@@ -24,8 +24,10 @@ ObjectiveFactory = Callable[[torch.Tensor, torch.Tensor, torch.Tensor, Sequence[
 
 
 class MPC:
-    def __init__(self, objective_factory: ObjectiveFactory, cem: CEMConfig, act_dim: int):
+    def __init__(self, objective_factory: ObjectiveFactory, cem: CEMConfig, act_dim: int,
+                 device: torch.device | str = "cpu"):
         self.objective_factory, self.cem, self.act_dim = objective_factory, cem, act_dim
+        self.device = torch.device(device)
         self.generators: list[torch.Generator] = []
         self.solution: torch.Tensor | None = None
 
@@ -33,13 +35,15 @@ class MPC:
         """Start N new episodes; env i's samples (CEM's and the model's) come from a generator
         seeded with seeds[i], so planning env i alone or with others gives the same actions."""
         self.generators = [torch.Generator().manual_seed(int(s)) for s in seeds]
-        self.solution = torch.zeros(len(seeds), self.cem.horizon, self.act_dim)
+        self.solution = torch.zeros(len(seeds), self.cem.horizon, self.act_dim, device=self.device)
 
     def act(self, obs: torch.Tensor, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
+        """The first actions (N, A), on the CPU, for observations, histories and factors on any device."""
+        obs, histories, log_factors = (x.to(self.device) for x in (obs, histories, log_factors))
         objective = self.objective_factory(obs, histories, log_factors, self.generators)
         solution = optimize(objective, self.solution, self.cem, self.generators)
         self.solution = torch.cat([solution[:, 1:], torch.zeros_like(solution[:, :1])], dim=1)
-        return solution[:, 0]
+        return solution[:, 0].cpu()
 
 
 def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0) -> ObjectiveFactory:

@@ -116,14 +116,14 @@ def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet
     for epoch in range(config.epochs):
         last = {}
         for _ in range(sampler.steps_per_epoch):
-            index = sampler.sample(rng)
+            index = sampler.sample(rng).to(data.observations.device)
             first = index[..., 0]
             batch = Batch(data.observations[index], data.actions[index], data.next_observations[index],
                           histories[first], data.log_factors[first], data.trajectory[first])
             losses = world.method.loss(world.dynamics, batch)
             if not torch.isfinite(losses["total"]):
                 raise TrainingError(f"{config.env}/{config.method}/seed{config.seed}: loss diverged "
-                                    f"({ {k: float(v) for k, v in losses.items()} }) in epoch {epoch}")
+                                    f"({ {k: float(v.detach()) for k, v in losses.items()} }) in epoch {epoch}")
             optimizer.zero_grad()
             losses["total"].backward()
             optimizer.step()
@@ -141,20 +141,29 @@ def _episodes_to_state(episodes: Sequence[Episodes]) -> list[dict[str, Any]]:
     return [dataclasses.asdict(e) for e in episodes]
 
 
-def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | Path, threads: int = 1) -> WorldModel:
-    """Train one (env, method, seed); writes run_dir/model.pt and run_dir/log.csv."""
+def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | Path, threads: int = 1,
+          device: torch.device | str = "cpu") -> WorldModel:
+    """Train one (env, method, seed) on `device`; writes run_dir/model.pt and run_dir/log.csv.
+
+    The device is not part of the config's fingerprint: a run checkpointed on a GPU may resume
+    on a CPU (README: what is deterministic where)."""
     torch.set_num_threads(threads)
+    device = torch.device(device)
     run_dir = Path(run_dir)
     checkpoint_path = run_dir / "checkpoint" / "last.pt"
     obs_dim, act_dim = initial_data[0].observations.shape[1], initial_data[0].actions.shape[1]
     trajectories = sum(e.num_episodes for e in initial_data) + (config.iterations - 1) * config.episodes_per_iteration
-    world = build_world(config, obs_dim, act_dim, trajectories)
+    world = build_world(config, obs_dim, act_dim, trajectories).to(device)
     optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
     collected: list[Episodes] = []
     log_rows: list[dict[str, Any]] = []
     start_iteration = 0
     if checkpoint_path.exists():
-        state = torch.load(checkpoint_path, weights_only=False)
+        try:
+            state = torch.load(checkpoint_path, map_location="cpu", weights_only=False)
+        except Exception as error:  # a checkpoint is written atomically: unreadable means damaged
+            raise TrainingError(f"checkpoint {checkpoint_path} is unreadable ({error}); "
+                                f"delete it to start this run afresh") from error
         if state["fingerprint"] != config.fingerprint():
             raise TrainingError(f"checkpoint {checkpoint_path} was written by another config "
                                 f"({state['fingerprint']} != {config.fingerprint()}); move it away to start afresh")
@@ -174,12 +183,12 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
             settings = [config.train_settings[i] for i in chosen]
             seeds = [int(s) for s in rng.integers(2**31, size=len(settings))]
             policy = MPC(model_objective_factory(world, config.env, config.particles, config.rows_per_pass),
-                         config.planner, act_dim)
+                         config.planner, act_dim, device)
             new = run_episodes(config.env, settings, config.episode_length, policy, seeds, config.history_length,
                                split="train-mpc")
             collected.extend(new)
             train_return = float(np.mean([e.rewards.sum() for e in new]))
-        data = TransitionSet.from_episodes(list(initial_data) + collected, config.history_length)
+        data = TransitionSet.from_episodes(list(initial_data) + collected, config.history_length).to(device)
         fit_rng = np.random.default_rng(derive_seed(config.base_seed, "fit", config.env, config.method,
                                                     config.seed, iteration))
         losses = fit(world, optimizer, data, config, fit_rng, iteration)
@@ -187,7 +196,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
         _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,
-                                           "world": world.state_dict(), "optimizer": optimizer.state_dict(),
+                                           "world": _cpu(world.state_dict()), "optimizer": optimizer.state_dict(),
                                            "collected": _episodes_to_state(collected), "log": log_rows})
     save_world(world, config, run_dir / "model.pt")
     with atomic_path(run_dir / "log.csv") as tmp:
@@ -195,19 +204,28 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     return world
 
 
+def _cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    return {k: v.detach().cpu() for k, v in state.items()}
+
+
 def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
     with atomic_path(path) as tmp:
         torch.save({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
-                    "state_dict": world.state_dict()}, tmp)
+                    "state_dict": _cpu(world.state_dict())}, tmp)
 
 
-def load_world(path: str | Path) -> tuple[WorldModel, TrainConfig]:
+def load_world(path: str | Path, fingerprint: str | None = None) -> tuple[WorldModel, TrainConfig]:
+    """The model in `path` and its training config, on the CPU; with `fingerprint`, refuse a
+    model that another training config wrote (a stale or copied file)."""
     path = Path(path)
     try:
-        saved = torch.load(path, weights_only=False)
+        saved = torch.load(path, map_location="cpu", weights_only=False)
         config = TrainConfig.from_dict(saved["config"])
         world = WorldModel(Dims(**saved["dims"]), config.method_kind, config.method_options, config.dynamics)
         world.load_state_dict(saved["state_dict"])
     except Exception as error:  # any failure to read a model is the file's fault: say which
         raise TrainingError(f"model file {path} is unreadable or incompatible ({error})") from error
+    if fingerprint is not None and config.fingerprint() != fingerprint:
+        raise TrainingError(f"model file {path} was trained with another config (fingerprint {config.fingerprint()}, "
+                            f"this config's is {fingerprint}); rerun its train job, e.g. snakemake --forcerun train")
     return world.eval(), config

@@ -10,7 +10,11 @@ rule returns:
         "results/eval/{env}/{method}/seed{seed}/returns.csv",
     params:
         spec=lambda w: pipeline.as_json(pipeline.returns_spec(config, w.env, w.method, int(w.seed))),
-        model=lambda w, input: f"--model {input.model[0]}" if input.model else "",
+        model=lambda w, input: (
+            f"--model {input.model[0]} --fingerprint {pipeline.train_fingerprint(config, w.env, w.method, int(w.seed))}"
+            if input.model
+            else ""
+        ),
     log:
         "results/logs/returns/{env}/{method}/seed{seed}.log",
     benchmark:
@@ -21,7 +25,7 @@ rule returns:
         runtime=12 * 60,
     shell:
         "{PYTHON} -m hpm returns --spec '{params.spec}' {params.model}"
-        " --out {output} --threads {threads} > {log} 2>&1"
+        " --out {output} --threads {threads} --device {config[device]} > {log} 2>&1"
 
 
 rule prediction:
@@ -34,6 +38,7 @@ rule prediction:
         "results/eval/{env}/{method}/seed{seed}/prediction.csv",
     params:
         horizons=" ".join(map(str, config["evaluation"]["prediction_horizons"])),
+        fingerprint=lambda w: pipeline.train_fingerprint(config, w.env, w.method, int(w.seed)),
     log:
         "results/logs/prediction/{env}/{method}/seed{seed}.log",
     benchmark:
@@ -44,7 +49,7 @@ rule prediction:
         runtime=60,
     shell:
         "{PYTHON} -m hpm prediction --model {input.model} --train-data {input.heldout}"
-        " --test-data {input.test} --horizons {params.horizons} --out {output}"
+        " --test-data {input.test} --horizons {params.horizons} --out {output} --fingerprint {params.fingerprint}"
         " --threads {threads} > {log} 2>&1"
 
 
@@ -58,6 +63,7 @@ rule embeddings:
         "results/eval/{env}/{method}/seed{seed}/embeddings.csv",
     params:
         stride=config["evaluation"]["embedding_stride"],
+        fingerprint=lambda w: pipeline.train_fingerprint(config, w.env, w.method, int(w.seed)),
     log:
         "results/logs/embeddings/{env}/{method}/seed{seed}.log",
     threads: 1
@@ -66,7 +72,7 @@ rule embeddings:
         runtime=30,
     shell:
         "{PYTHON} -m hpm embeddings --model {input.model} --train-data {input.heldout}"
-        " --test-data {input.test} --stride {params.stride} --out {output}"
+        " --test-data {input.test} --stride {params.stride} --out {output} --fingerprint {params.fingerprint}"
         " --threads {threads} > {log} 2>&1"
 
 

@@ -20,4 +20,4 @@ rule train:
         runtime=24 * 60,
     shell:
         "{PYTHON} -m hpm train --spec '{params.spec}' --data {input.data}"
-        " --run-dir {params.run_dir} --threads {threads} > {log} 2>&1"
+        " --run-dir {params.run_dir} --threads {threads} --device {config[device]} > {log} 2>&1"

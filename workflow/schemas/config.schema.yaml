@@ -3,7 +3,7 @@ title: hpm-repro configuration
 description: config.yaml merged with any --configfile preset overlays.
 type: object
 additionalProperties: false
-required: [base_seed, seeds, envs, episode_length, settings, collect, methods, method_table, model, training, threads, planner, evaluation]
+required: [base_seed, seeds, envs, episode_length, settings, collect, methods, method_table, model, training, threads, device, planner, evaluation]
 
 $defs:
   factor_list:
@@ -144,6 +144,9 @@ properties:
     properties:
       train: {$ref: "#/$defs/positive_int"}
       returns: {$ref: "#/$defs/positive_int"}
+  device:
+    description: where the train and returns jobs compute; auto is CUDA when torch sees a GPU, else the CPU
+    enum: [auto, cpu, cuda]
   planner:
     type: object
     additionalProperties: false

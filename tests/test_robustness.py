@@ -1,0 +1,100 @@
+"""Interruption, bad input and determinism of the whole workflow, on a slice of the smoke preset
+(pendulum and swimmer, a few methods), compared byte for byte with the full smoke run."""
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from workflow_runs import SMOKE, metric_bytes, snakemake, snakemake_command
+
+pytestmark = pytest.mark.pipeline
+
+
+def slice_overlay(folder: Path, envs, methods) -> tuple[Path, Path]:
+    overlay = folder / "slice.yaml"
+    overlay.write_text(yaml.safe_dump({"envs": list(envs), "methods": list(methods)}))
+    return SMOKE, overlay
+
+
+PENDULUM = ("vanilla", "oracle", "true_dynamics", "hpm", "tmcl")
+
+
+def outputs(workdir: Path) -> dict[str, int]:
+    """Every file under results/ with its modification time in ns."""
+    return {str(p.relative_to(workdir)): p.stat().st_mtime_ns for p in (workdir / "results").rglob("*") if p.is_file()}
+
+
+def subset(metrics: dict[str, bytes], produced: dict[str, bytes]) -> dict[str, bytes]:
+    return {path: metrics[path] for path in produced}
+
+
+def test_one_job_at_a_time_gives_the_same_bytes_as_two(smoke_run, tmp_path):
+    """Determinism on the CPU: a second run, at -j1 instead of the smoke run's -j2, writes
+    identical metric files (returns, prediction errors, embeddings, clustering, PCA)."""
+    configs = slice_overlay(tmp_path, ["pendulum"], PENDULUM)
+    snakemake(tmp_path, "-j1", "all", configfiles=configs)
+    produced = metric_bytes(tmp_path)
+    assert len(produced) == 5 + 4 + 3 * 3  # returns, prediction, and embeddings + clustering + pca
+    assert produced == subset(metric_bytes(smoke_run), produced)
+
+
+def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp_path):
+    """SIGKILL the whole snakemake process group while a training job is between checkpoints;
+    every file left looks complete only if it is, the rerun keeps every finished output, resumes
+    the killed training from its checkpoint, and ends with the uninterrupted run's bytes."""
+    configs = slice_overlay(tmp_path, ["pendulum"], PENDULUM)
+    process = subprocess.Popen(snakemake_command(tmp_path, "-j2", "all", configfiles=configs),
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    runs = tmp_path / "results" / "runs" / "pendulum"
+
+    def mid_training():
+        return [d for d in runs.glob("*/seed0") if (d / "checkpoint" / "last.pt").exists() and not (d / "model.pt").exists()]
+
+    deadline = time.monotonic() + 300
+    while not mid_training() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    interrupted = mid_training()
+    assert interrupted, "the workflow ended before a training job could be interrupted"
+    before = outputs(tmp_path)
+    # Atomic writes: no file a job left is partial, even when its job died.
+    for path in before:
+        assert not Path(path).name.startswith(".") and ".tmp" not in Path(path).name, path
+
+    snakemake(tmp_path, "--unlock", configfiles=configs)  # a hard kill leaves the lock behind
+    snakemake(tmp_path, "-j2", "all", configfiles=configs)
+    after = outputs(tmp_path)
+    kept = {p: t for p, t in before.items() if not p.startswith("results/logs/") and "/checkpoint/" not in p}
+    assert {p: after[p] for p in kept} == kept  # finished outputs are kept, not redone
+    for run_dir in interrupted:
+        log = tmp_path / "results" / "logs" / "train" / "pendulum" / f"{run_dir.parent.name}" / "seed0.log"
+        assert "resuming from iteration 1" in log.read_text()
+    produced = metric_bytes(tmp_path)
+    assert produced == subset(metric_bytes(smoke_run), produced) and len(produced) == 18
+
+
+def test_corrupt_data_file_fails_only_the_jobs_that_read_it(smoke_run, tmp_path):
+    """A damaged data file: its readers fail with an error that names it, every other job runs,
+    and nothing already computed is deleted."""
+    configs = slice_overlay(tmp_path, ["pendulum", "swimmer"], ["vanilla"])
+    snakemake(tmp_path, "-j2", "all", "--until", "collect", configfiles=configs)
+    damaged = tmp_path / "results" / "data" / "swimmer" / "train" / "mass1.25_damping1.25.npz"
+    damaged.write_bytes(damaged.read_bytes()[:200])
+    before = outputs(tmp_path)
+    result = snakemake(tmp_path, "-j2", "all", configfiles=configs, check=False)
+    assert result.returncode != 0
+    log = (tmp_path / "results" / "logs" / "train" / "swimmer" / "vanilla" / "seed0.log").read_text()
+    assert "data file results/data/swimmer/train/mass1.25_damping1.25.npz is unreadable" in log
+    assert not (tmp_path / "results" / "runs" / "swimmer" / "vanilla" / "seed0" / "model.pt").exists()
+    after = outputs(tmp_path)
+    assert {p: after.get(p) for p in before} == before  # every earlier file is still there, untouched
+    produced = metric_bytes(tmp_path)
+    assert set(produced) == {"results/eval/pendulum/vanilla/seed0/returns.csv",
+                             "results/eval/pendulum/vanilla/seed0/prediction.csv"}
+    assert produced == subset(metric_bytes(smoke_run), produced)
