@@ -32,6 +32,10 @@ start() {
     mkdir -p "$state"/{ctld,spool,log,munge}
     install_slurm
     [ "$(id -u)" = 0 ] || cannot "slurmd needs root to start jobs as their user"
+    local system_conf=/etc/slurm/slurm.conf
+    if [ -e "$system_conf" ] && [ "$(readlink "$system_conf")" != "$state/slurm.conf" ]; then
+        cannot "$system_conf exists (another Slurm's config); not replacing it"
+    fi
     local node cpus memory
     node=$(hostname -s)
     cpus=$(slurmd -C | sed -n 's/.*CPUs=\([0-9]*\).*/\1/p')
@@ -75,10 +79,6 @@ JobCompLoc=$state/jobcomp.log
 NodeName=$node CPUs=$cpus RealMemory=$memory State=UNKNOWN
 PartitionName=main Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 EOF
-    local system_conf=/etc/slurm/slurm.conf
-    if [ -e "$system_conf" ] && [ "$(readlink "$system_conf")" != "$state/slurm.conf" ]; then
-        cannot "$system_conf exists (another Slurm's config); not replacing it"
-    fi
     mkdir -p /etc/slurm && ln -sfn "$state/slurm.conf" "$system_conf"
     slurmctld
     slurmd
@@ -94,7 +94,8 @@ EOF
 }
 
 stop() {
-    local pidfile
+    local pidfile pid
+    scancel --user="$(id -un)" 2>/dev/null || true   # jobs of a run that was cut short
     for pidfile in "$state/slurmd.pid" "$state/slurmctld.pid" "$state/munge/munged.pid"; do
         [ -f "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null || true
     done
@@ -103,7 +104,11 @@ stop() {
             [ -f "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null || break
             sleep 0.5
         done
+        if [ -f "$pidfile" ] && pid=$(cat "$pidfile") && kill -0 "$pid" 2>/dev/null; then
+            kill -9 "$pid" 2>/dev/null || true
+        fi
     done
+    pkill -9 -f "^slurmstepd" 2>/dev/null || true      # steps outlive a stopped slurmd
     [ "$(readlink /etc/slurm/slurm.conf)" = "$state/slurm.conf" ] && rm -f /etc/slurm/slurm.conf
     return 0
 }

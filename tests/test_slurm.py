@@ -1,13 +1,19 @@
 """The smoke preset through a real Slurm scheduler: a single-node cluster started on this
-machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm."""
+machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm.
+
+CI runs the smoke preset's pendulum slice (every method, 46 jobs): each Slurm job costs about
+10 s of start-up on 2 cores (a Snakemake job step, then the stage), so all six envs (221 jobs)
+would take CI past its time budget. README: "Slurm" has both wall times.
+"""
 
 import re
 import subprocess
 import time
 
 import pytest
+import yaml
 
-from workflow_runs import REPO, metric_bytes, snakemake
+from workflow_runs import REPO, SMOKE, metric_bytes, snakemake
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.slurm]
 CLUSTER = REPO / ".ci" / "slurm-cluster.sh"
@@ -33,15 +39,21 @@ def completed_slurm_jobs(state, workdir) -> list[str]:
 
 
 def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_cluster, tmp_path, capsys):
-    planned = int(re.search(r"^total\s+(\d+)$", snakemake(tmp_path, "-n", "all").stdout, re.MULTILINE).group(1))
+    overlay = tmp_path / "pendulum.yaml"
+    overlay.write_text(yaml.safe_dump({"envs": ["pendulum"]}))
+    configs = (SMOKE, overlay)
+    dry = snakemake(tmp_path, "-n", "all", configfiles=configs).stdout
+    planned = int(re.search(r"^total\s+(\d+)$", dry, re.MULTILINE).group(1))
     started = time.monotonic()
     # Jobs here last seconds: poll Slurm every 2 s rather than the profile's cluster-friendly 40.
     snakemake(tmp_path, "all", "--profile", str(REPO / "workflow" / "profiles" / "slurm"),
-              "--slurm-init-seconds-before-status-checks", "2")
+              "--slurm-init-seconds-before-status-checks", "2", configfiles=configs)
     wall = time.monotonic() - started
     # Every job but `all` (a local rule) was a Slurm job that completed.
     assert len(completed_slurm_jobs(slurm_cluster, tmp_path)) == planned - 1
     assert (tmp_path / "results" / "tables" / "claims.csv").exists()
-    assert metric_bytes(tmp_path) == metric_bytes(smoke_run)  # the same numbers as the local run
+    produced, local = metric_bytes(tmp_path), metric_bytes(smoke_run)
+    assert len(produced) == 9 + 8 + 7 * 3  # returns; prediction; embeddings, clustering, pca
+    assert produced == {path: local[path] for path in produced}  # the same numbers as the local run
     with capsys.disabled():
         print(f"\nsmoke preset through Slurm: {planned} jobs in {wall:.0f} s")

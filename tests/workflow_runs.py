@@ -14,8 +14,9 @@ METRIC_FILES = ("returns.csv", "prediction.csv", "embeddings.csv", "clustering.c
 
 
 def snakemake_command(workdir, *args, configfiles=(SMOKE,)) -> list[str]:
+    # --configfile takes every word after it: it goes last, so that a target never reads as a config file
     return [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory", str(workdir),
-            "--configfile", *map(str, configfiles), *args]
+            *args, "--configfile", *map(str, configfiles)]
 
 
 def snakemake(workdir, *args, check=True, configfiles=(SMOKE,), env=None):
