@@ -94,12 +94,12 @@ EOF
 }
 
 stop() {
-    local pidfile pid
+    local pidfile pid pidfiles=("$state/slurmd.pid" "$state/slurmctld.pid" "$state/munge/munged.pid")
     scancel --user="$(id -un)" 2>/dev/null || true   # jobs of a run that was cut short
-    for pidfile in "$state/slurmd.pid" "$state/slurmctld.pid" "$state/munge/munged.pid"; do
+    for pidfile in "${pidfiles[@]}"; do
         [ -f "$pidfile" ] && kill "$(cat "$pidfile")" 2>/dev/null || true
     done
-    for pidfile in "$state/slurmd.pid" "$state/slurmctld.pid" "$state/munge/munged.pid"; do
+    for pidfile in "${pidfiles[@]}"; do
         for _ in $(seq 20); do
             [ -f "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null || break
             sleep 0.5

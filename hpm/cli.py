@@ -26,9 +26,8 @@ def _collect(args: argparse.Namespace) -> None:
 
 def _train(args: argparse.Namespace) -> None:
     from hpm.data.episodes import Episodes
-    from hpm.training.loop import TrainConfig, train
-
     from hpm.device import resolve_device
+    from hpm.training.loop import TrainConfig, train
 
     config = TrainConfig.from_dict(json.loads(args.spec))
     train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads,

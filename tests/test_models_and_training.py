@@ -159,9 +159,13 @@ def write_data(initial_data, folder):
     return paths
 
 
+def train_args(config, data_paths, run_dir):
+    """`python -m hpm train`'s arguments for a config, its data files and a run folder."""
+    return ["train", "--spec", json.dumps(dataclasses.asdict(config)), "--data", *data_paths, "--run-dir", str(run_dir)]
+
+
 def train_command(config, data_paths, run_dir):
-    spec = json.dumps(dataclasses.asdict(config))
-    return [sys.executable, "-m", "hpm", "train", "--spec", spec, "--data", *data_paths, "--run-dir", str(run_dir)]
+    return [sys.executable, "-m", "hpm", *train_args(config, data_paths, run_dir)]
 
 
 def test_killed_training_process_resumes_to_the_same_model(tmp_path, initial_data):
@@ -204,8 +208,7 @@ def test_diverging_training_names_the_run_and_keeps_its_checkpoint(tmp_path, ini
     monkeypatch.setattr(loop, "fit", nan_in_iteration_1)
     config = tiny_config(iterations=2)
     data = write_data(initial_data, tmp_path)
-    spec = json.dumps(dataclasses.asdict(config))
-    assert cli.main(["train", "--spec", spec, "--data", *data, "--run-dir", str(tmp_path / "run")]) == 2
+    assert cli.main(train_args(config, data, tmp_path / "run")) == 2
     message = capsys.readouterr().err
     assert "pendulum/oracle/seed0: loss diverged" in message and "epoch 0" in message
     assert torch.load(tmp_path / "run" / "checkpoint" / "last.pt", weights_only=False)["iteration"] == 0

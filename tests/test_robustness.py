@@ -8,17 +8,10 @@ import time
 from pathlib import Path
 
 import pytest
-import yaml
 
-from workflow_runs import SMOKE, metric_bytes, snakemake, snakemake_command
+from workflow_runs import metric_bytes, slice_configs, snakemake, snakemake_command, subset
 
 pytestmark = pytest.mark.pipeline
-
-
-def slice_overlay(folder: Path, envs, methods) -> tuple[Path, Path]:
-    overlay = folder / "slice.yaml"
-    overlay.write_text(yaml.safe_dump({"envs": list(envs), "methods": list(methods)}))
-    return SMOKE, overlay
 
 
 PENDULUM = ("vanilla", "oracle", "true_dynamics", "hpm", "tmcl")
@@ -29,14 +22,10 @@ def outputs(workdir: Path) -> dict[str, int]:
     return {str(p.relative_to(workdir)): p.stat().st_mtime_ns for p in (workdir / "results").rglob("*") if p.is_file()}
 
 
-def subset(metrics: dict[str, bytes], produced: dict[str, bytes]) -> dict[str, bytes]:
-    return {path: metrics[path] for path in produced}
-
-
 def test_one_job_at_a_time_gives_the_same_bytes_as_two(smoke_run, tmp_path):
     """Determinism on the CPU: a second run, at -j1 instead of the smoke run's -j2, writes
     identical metric files (returns, prediction errors, embeddings, clustering, PCA)."""
-    configs = slice_overlay(tmp_path, ["pendulum"], PENDULUM)
+    configs = slice_configs(tmp_path, envs=["pendulum"], methods=list(PENDULUM))
     snakemake(tmp_path, "-j1", "all", configfiles=configs)
     produced = metric_bytes(tmp_path)
     assert len(produced) == 5 + 4 + 3 * 3  # returns, prediction, and embeddings + clustering + pca
@@ -47,7 +36,7 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
     """SIGKILL the whole snakemake process group while a training job is between checkpoints;
     every file left looks complete only if it is, the rerun keeps every finished output, resumes
     the killed training from its checkpoint, and ends with the uninterrupted run's bytes."""
-    configs = slice_overlay(tmp_path, ["pendulum"], PENDULUM)
+    configs = slice_configs(tmp_path, envs=["pendulum"], methods=list(PENDULUM))
     process = subprocess.Popen(snakemake_command(tmp_path, "-j2", "all", configfiles=configs),
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     runs = tmp_path / "results" / "runs" / "pendulum"
@@ -82,7 +71,7 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
 def test_corrupt_data_file_fails_only_the_jobs_that_read_it(smoke_run, tmp_path):
     """A damaged data file: its readers fail with an error that names it, every other job runs,
     and nothing already computed is deleted."""
-    configs = slice_overlay(tmp_path, ["pendulum", "swimmer"], ["vanilla"])
+    configs = slice_configs(tmp_path, envs=["pendulum", "swimmer"], methods=["vanilla"])
     snakemake(tmp_path, "-j2", "all", "--until", "collect", configfiles=configs)
     damaged = tmp_path / "results" / "data" / "swimmer" / "train" / "mass1.25_damping1.25.npz"
     damaged.write_bytes(damaged.read_bytes()[:200])

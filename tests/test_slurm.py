@@ -11,9 +11,8 @@ import subprocess
 import time
 
 import pytest
-import yaml
 
-from workflow_runs import REPO, SMOKE, metric_bytes, snakemake
+from workflow_runs import REPO, metric_bytes, slice_configs, snakemake, subset
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.slurm]
 CLUSTER = REPO / ".ci" / "slurm-cluster.sh"
@@ -39,9 +38,7 @@ def completed_slurm_jobs(state, workdir) -> list[str]:
 
 
 def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_cluster, tmp_path, capsys):
-    overlay = tmp_path / "pendulum.yaml"
-    overlay.write_text(yaml.safe_dump({"envs": ["pendulum"]}))
-    configs = (SMOKE, overlay)
+    configs = slice_configs(tmp_path, envs=["pendulum"])
     dry = snakemake(tmp_path, "-n", "all", configfiles=configs).stdout
     planned = int(re.search(r"^total\s+(\d+)$", dry, re.MULTILINE).group(1))
     started = time.monotonic()
@@ -52,8 +49,8 @@ def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_clust
     # Every job but `all` (a local rule) was a Slurm job that completed.
     assert len(completed_slurm_jobs(slurm_cluster, tmp_path)) == planned - 1
     assert (tmp_path / "results" / "tables" / "claims.csv").exists()
-    produced, local = metric_bytes(tmp_path), metric_bytes(smoke_run)
+    produced = metric_bytes(tmp_path)
     assert len(produced) == 9 + 8 + 7 * 3  # returns; prediction; embeddings, clustering, pca
-    assert produced == {path: local[path] for path in produced}  # the same numbers as the local run
+    assert produced == subset(metric_bytes(smoke_run), produced)  # the same numbers as the local run
     with capsys.disabled():
         print(f"\nsmoke preset through Slurm: {planned} jobs in {wall:.0f} s")

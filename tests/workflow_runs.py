@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import yaml
+
 REPO = Path(__file__).resolve().parent.parent
 SMOKE = REPO / "workflow" / "presets" / "smoke.yaml"
 # What a run computes, as opposed to how long it took: compared byte for byte between runs.
@@ -25,6 +27,18 @@ def snakemake(workdir, *args, check=True, configfiles=(SMOKE,), env=None):
     if check and result.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{result.stdout}\n{result.stderr}")
     return result
+
+
+def slice_configs(folder: Path, **overlay) -> tuple[Path, Path]:
+    """The smoke preset with an overlay (e.g. envs=[...], methods=[...]) written into `folder`."""
+    path = Path(folder) / "slice.yaml"
+    path.write_text(yaml.safe_dump(overlay))
+    return SMOKE, path
+
+
+def subset(metrics: dict[str, bytes], produced: dict[str, bytes]) -> dict[str, bytes]:
+    """The entries of `metrics` (a full run's) at the paths a smaller run produced."""
+    return {path: metrics[path] for path in produced}
 
 
 def metric_bytes(workdir) -> dict[str, bytes]:

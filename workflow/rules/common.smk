@@ -19,6 +19,11 @@ wildcard_constraints:
     seed=r"\d+",
 
 
+def model_fingerprint(wildcards):
+    """The training config's fingerprint that an evaluation job checks the model file against."""
+    return pipeline.train_fingerprint(config, wildcards.env, wildcards.method, int(wildcards.seed))
+
+
 def collected_data():
     return [
         path

@@ -11,7 +11,7 @@ rule returns:
     params:
         spec=lambda w: pipeline.as_json(pipeline.returns_spec(config, w.env, w.method, int(w.seed))),
         model=lambda w, input: (
-            f"--model {input.model[0]} --fingerprint {pipeline.train_fingerprint(config, w.env, w.method, int(w.seed))}"
+            f"--model {input.model[0]} --fingerprint {model_fingerprint(w)}"
             if input.model
             else ""
         ),
@@ -38,7 +38,7 @@ rule prediction:
         "results/eval/{env}/{method}/seed{seed}/prediction.csv",
     params:
         horizons=" ".join(map(str, config["evaluation"]["prediction_horizons"])),
-        fingerprint=lambda w: pipeline.train_fingerprint(config, w.env, w.method, int(w.seed)),
+        fingerprint=model_fingerprint,
     log:
         "results/logs/prediction/{env}/{method}/seed{seed}.log",
     benchmark:
@@ -63,7 +63,7 @@ rule embeddings:
         "results/eval/{env}/{method}/seed{seed}/embeddings.csv",
     params:
         stride=config["evaluation"]["embedding_stride"],
-        fingerprint=lambda w: pipeline.train_fingerprint(config, w.env, w.method, int(w.seed)),
+        fingerprint=model_fingerprint,
     log:
         "results/logs/embeddings/{env}/{method}/seed{seed}.log",
     threads: 1
