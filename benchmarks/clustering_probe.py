@@ -24,7 +24,7 @@ from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.clustering import evaluate_clustering
 from hpm.evaluation.embeddings import evaluate_embeddings
-from hpm.models.dynamics import DynamicsConfig
+from hpm.specs import DynamicsConfig, TrainConfig
 from hpm.training import loop
 
 
@@ -48,7 +48,7 @@ def main() -> None:
     if not all(split_files.values()):
         raise SystemExit(f"no collected data under {data_dir}: run the collect stage first")
     train_files = split_files["train"]
-    config = loop.TrainConfig(env=args.env, method=args.kind, method_kind=args.kind, seed=args.seed, base_seed=0,
+    config = TrainConfig(env=args.env, method=args.kind, method_kind=args.kind, seed=args.seed, base_seed=0,
                               episode_length=len(train_files[0].rewards), train_settings=[],
                               method_options=options, epochs=args.epochs,
                               dynamics=DynamicsConfig(hidden=args.hidden, layers=args.layers))

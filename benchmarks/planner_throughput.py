@@ -19,10 +19,9 @@ import torch
 
 from hpm import envs
 from hpm.methods import Dims
-from hpm.models.dynamics import DynamicsConfig
 from hpm.models.world import WorldModel
-from hpm.planning.cem import CEMConfig
 from hpm.planning.mpc import MPC, model_objective_factory
+from hpm.specs import CEMConfig, DynamicsConfig
 
 
 def matmul_rate(n: int = 2048, repeats: int = 10) -> float:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from hpm.settings import parse_setting_id
@@ -27,7 +28,8 @@ def _collect(args: argparse.Namespace) -> None:
 def _train(args: argparse.Namespace) -> None:
     from hpm.data.episodes import Episodes
     from hpm.device import resolve_device
-    from hpm.training.loop import TrainConfig, train
+    from hpm.specs import TrainConfig
+    from hpm.training.loop import train
 
     config = TrainConfig.from_dict(json.loads(args.spec))
     train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads,
@@ -39,7 +41,7 @@ def _returns(args: argparse.Namespace) -> None:
 
     from hpm.device import resolve_device
     from hpm.evaluation.returns import evaluate_returns
-    from hpm.planning.cem import CEMConfig
+    from hpm.specs import CEMConfig
     from hpm.training.loop import load_world
 
     torch.set_num_threads(args.threads)
@@ -159,7 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     collect.set_defaults(run=_collect)
 
     train = stages.add_parser("train", help="iterative model-based RL for one (env, method, seed)")
-    train.add_argument("--spec", required=True, help="JSON of hpm.training.loop.TrainConfig")
+    train.add_argument("--spec", required=True, help="JSON of hpm.specs.TrainConfig")
     train.add_argument("--data", nargs="+", required=True, help="the training split's data files")
     train.add_argument("--run-dir", required=True)
     train.add_argument("--threads", type=int, default=1)
@@ -207,6 +209,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if "SLURM_JOB_ID" in os.environ:  # provenance in the job's log: which Slurm job and step ran it
+        print(f"hpm {args.stage}: Slurm job {os.environ['SLURM_JOB_ID']}, step {os.environ.get('SLURM_STEP_ID', '-')}, "
+              f"node {os.environ.get('SLURMD_NODENAME', '-')}", file=sys.stderr)
     try:
         args.run(args)
     except (ValueError, KeyError, RuntimeError, FileNotFoundError) as error:

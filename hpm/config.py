@@ -13,6 +13,8 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
+from hpm.catalog import METHOD_KINDS
+
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
 
@@ -42,10 +44,8 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
-    from hpm.methods import METHOD_KINDS
-
     for name, entry in config["method_table"].items():
-        allowed = METHOD_KINDS[entry["kind"]].defaults
+        allowed = METHOD_KINDS[entry["kind"]].options
         for option in entry:
             if option not in ("kind", "envs") and option not in allowed:
                 raise ConfigError(f"invalid config: config key 'method_table.{name}.{option}': kind {entry['kind']!r} "

@@ -1,6 +1,7 @@
 """From the workflow config to what each stage needs: target paths and job specs.
 
-Snakemake's rule files call these; so do tests and users who drive a stage by hand.
+Snakemake's rule files call these; so do tests and users who drive a stage by hand. It imports
+no torch (hpm.catalog, hpm.specs): on a cluster every job parses the workflow twice.
 """
 
 from __future__ import annotations
@@ -8,15 +9,15 @@ from __future__ import annotations
 import json
 from typing import Any, Mapping
 
-from hpm import envs
-from hpm.methods import METHOD_KINDS
+from hpm import catalog
 from hpm.settings import SPLIT_FACTORS, setting_id, settings_of
+from hpm.specs import TrainConfig
 
 DATA_SPLITS = tuple(SPLIT_FACTORS)
 
 
 def env_settings(config: Mapping, env: str, split: str) -> list[dict[str, float]]:
-    return settings_of(config, envs.parameters(env), split)
+    return settings_of(config, catalog.env_parameters(env), split)
 
 
 def data_path(env: str, split: str, setting: Mapping[str, float]) -> str:
@@ -35,13 +36,13 @@ def method_entry(config: Mapping, method: str) -> dict[str, Any]:
 
 
 def learns_model(config: Mapping, method: str) -> bool:
-    return METHOD_KINDS[method_entry(config, method)["kind"]].learns_model
+    return catalog.method_kind(method_entry(config, method)["kind"]).learns_model
 
 
 def has_embedding(config: Mapping, method: str) -> bool:
     """Whether the method learns a z that the embeddings and clustering stages score."""
-    cls = METHOD_KINDS[method_entry(config, method)["kind"]]
-    return cls.learns_model and cls.has_embedding
+    kind = catalog.method_kind(method_entry(config, method)["kind"])
+    return kind.learns_model and kind.has_embedding
 
 
 def method_applies(config: Mapping, env: str, method: str) -> bool:
@@ -50,7 +51,7 @@ def method_applies(config: Mapping, env: str, method: str) -> bool:
     if env not in config["method_table"][method].get("envs", [env]):
         return False
     if method_entry(config, method)["kind"] == "true_dynamics":
-        return hasattr(envs.env_class(env), "true_step")
+        return env in catalog.TORCH_SIMULATED_ENVS
     return True
 
 
@@ -98,8 +99,6 @@ def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, A
 
 def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:
     """What the evaluation stages check a model file against (TrainConfig.fingerprint)."""
-    from hpm.training.loop import TrainConfig
-
     return TrainConfig.from_dict(train_spec(config, env, method, seed)).fingerprint()
 
 

@@ -10,8 +10,8 @@ from hpm.data.episodes import collect_random_episodes
 from hpm.evaluation.clustering import cluster_scores, evaluate_clustering, pca_coordinates
 from hpm.evaluation.embeddings import evaluate_embeddings
 from hpm.methods import Dims
-from hpm.models.dynamics import DynamicsConfig
 from hpm.models.world import WorldModel
+from hpm.specs import DynamicsConfig
 
 
 def synthetic(perfect: bool, clusters=4, per_cluster=50, dim=6, seed=0):

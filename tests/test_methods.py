@@ -14,11 +14,12 @@ import hpm.training.loop as loop
 from hpm.data.episodes import Episodes, collect_random_episodes
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.clustering import cluster_scores
-from hpm.methods import METHOD_KINDS, Batch, Dims
+from hpm.methods import Batch, Dims
 from hpm.methods.hpm import environment_prototypes
 from hpm.methods.relational import direct_effect_distance, relational_loss, similarity
-from hpm.models.dynamics import DynamicsConfig, DynamicsModel
+from hpm.models.dynamics import DynamicsModel
 from hpm.models.world import WorldModel
+from hpm.specs import DynamicsConfig, TrainConfig
 from tests.test_models_and_training import tiny_config
 
 OBS, ACT, K = 3, 1, 4
@@ -320,7 +321,7 @@ def test_each_method_learns_a_two_environment_system(kind):
                               next_observations=np.array(nxt), episode=np.zeros(40, dtype=np.int64),
                               timestep=np.arange(40)))
     data = TransitionSet.from_episodes(files, K)
-    config = loop.TrainConfig(env="pendulum", method=kind, method_kind=kind, seed=0, base_seed=0, episode_length=40,
+    config = TrainConfig(env="pendulum", method=kind, method_kind=kind, seed=0, base_seed=0, episode_length=40,
                               train_settings=[], dynamics=DynamicsConfig(hidden=32, layers=2, ensemble_size=2,
                                                                          probabilistic=False),
                               history_length=K, epochs=60, batch_size=64, segments_per_trajectory=2,
@@ -346,7 +347,3 @@ def test_each_method_learns_a_two_environment_system(kind):
         heads = w.method.head_losses(w.dynamics, members(obs), members(act), members(nxt),
                                      members(context[:, :-3])).mean(dim=(0, 1))
     assert float(chosen) <= float(heads.min()) + 1e-6
-
-
-def test_method_kinds_registry_is_complete():
-    assert {"vanilla", "oracle", "context", "true_dynamics", "hpm", "ria", "cadm", "tmcl"} == set(METHOD_KINDS)

@@ -20,10 +20,9 @@ from hpm.data.transitions import TransitionSet
 from hpm.device import resolve_device
 from hpm.evaluation.returns import evaluate_returns
 from hpm.methods import Dims
-from hpm.models.dynamics import DynamicsConfig
 from hpm.models.world import WorldModel
-from hpm.planning.cem import CEMConfig
-from hpm.training.loop import TrainConfig, TrainingError, load_world, train
+from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
+from hpm.training.loop import TrainingError, load_world, train
 
 
 def linear_system_episodes(rng, a_matrix, b_matrix, episodes=20, steps=50):

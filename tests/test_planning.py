@@ -5,8 +5,9 @@ import pytest
 import torch
 
 from hpm import envs
-from hpm.planning.cem import CEMConfig, optimize
+from hpm.planning.cem import optimize
 from hpm.planning.mpc import MPC, run_episodes, true_objective_factory
+from hpm.specs import CEMConfig
 
 CONFIG = CEMConfig(horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25)
 
@@ -87,8 +88,8 @@ def test_true_dynamics_planner_swings_the_pendulum_up():
 
 def untrained_world(obs_dim, act_dim):
     from hpm.methods import Dims
-    from hpm.models.dynamics import DynamicsConfig
     from hpm.models.world import WorldModel
+    from hpm.specs import DynamicsConfig
 
     torch.manual_seed(0)
     return WorldModel(Dims(obs_dim, act_dim, 2, 10), "context", {"context_dim": 4},

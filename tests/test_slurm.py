@@ -1,9 +1,9 @@
 """The smoke preset through a real Slurm scheduler: a single-node cluster started on this
 machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm.
 
-CI runs the smoke preset's pendulum slice (every method, 46 jobs): each Slurm job costs about
-10 s of start-up on 2 cores (a Snakemake job step, then the stage), so all six envs (221 jobs)
-would take CI past its time budget. README: "Slurm" has both wall times.
+Smoke jobs last seconds, and each Slurm job starts a Snakemake job step that parses the
+workflow before it runs the stage; so the test groups each env's jobs into one Slurm job
+(SMALL_JOB_GROUPS, README: "Slurm"), whose jobs then run as job steps one after another.
 """
 
 import re
@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from workflow_runs import REPO, metric_bytes, slice_configs, snakemake, subset
+from workflow_runs import REPO, metric_bytes, snakemake
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.slurm]
 CLUSTER = REPO / ".ci" / "slurm-cluster.sh"
@@ -30,27 +30,45 @@ def slurm_cluster(tmp_path_factory):
     subprocess.run(["bash", str(CLUSTER), "stop", str(state)], check=True)
 
 
-def completed_slurm_jobs(state, workdir) -> list[str]:
+# One Slurm job (one core) per env runs that env's collect, train and evaluation jobs in turn;
+# true_dynamics' returns (no inputs) and the report are Slurm jobs of their own.
+SMALL_JOB_GROUPS = ["--groups", *(f"{rule}=env" for rule in
+                                  ("collect", "train", "returns", "prediction", "embeddings", "clustering")),
+                    "--cores", "1"]
+
+
+def completed_slurm_jobs(state, workdir) -> set[str]:
     """Job ids that Slurm's job-completion log records as COMPLETED in `workdir`."""
     log = (state / "jobcomp.log").read_text() if (state / "jobcomp.log").exists() else ""
-    return [m.group(1) for m in re.finditer(r"JobId=(\d+) .*?JobState=COMPLETED .*?WorkDir=(\S+)", log)
-            if m.group(2) == str(workdir)]
+    return {m.group(1) for m in re.finditer(r"JobId=(\d+) .*?JobState=COMPLETED .*?WorkDir=(\S+)", log)
+            if m.group(2) == str(workdir)}
+
+
+def slurm_job_of_each_log(workdir) -> dict[str, str | None]:
+    """Each job's log (results/logs/) -> the Slurm job id its stage reported running in (hpm.cli)."""
+    found = {}
+    for log in sorted((workdir / "results" / "logs").rglob("*.log")):
+        match = re.search(r"^hpm \w+: Slurm job (\d+), step", log.read_text(), re.MULTILINE)
+        found[str(log.relative_to(workdir))] = match.group(1) if match else None
+    return found
 
 
 def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_cluster, tmp_path, capsys):
-    configs = slice_configs(tmp_path, envs=["pendulum"])
-    dry = snakemake(tmp_path, "-n", "all", configfiles=configs).stdout
+    dry = snakemake(tmp_path, "-n", "all").stdout
     planned = int(re.search(r"^total\s+(\d+)$", dry, re.MULTILINE).group(1))
     started = time.monotonic()
-    # Jobs here last seconds: poll Slurm every 2 s rather than the profile's cluster-friendly 40.
+    # Jobs here last seconds: first poll Slurm after 2 s rather than the profile's cluster-friendly 40.
     snakemake(tmp_path, "all", "--profile", str(REPO / "workflow" / "profiles" / "slurm"),
-              "--slurm-init-seconds-before-status-checks", "2", configfiles=configs)
+              "--slurm-init-seconds-before-status-checks", "2", *SMALL_JOB_GROUPS)
     wall = time.monotonic() - started
-    # Every job but `all` (a local rule) was a Slurm job that completed.
-    assert len(completed_slurm_jobs(slurm_cluster, tmp_path)) == planned - 1
+    # Every job but `all` (a local rule) ran its stage inside a Slurm job that completed.
+    where = slurm_job_of_each_log(tmp_path)
+    assert len(where) == planned - 1
+    assert [log for log, job in where.items() if job is None] == []
+    slurm_jobs = set(where.values())
+    assert slurm_jobs <= completed_slurm_jobs(slurm_cluster, tmp_path)
     assert (tmp_path / "results" / "tables" / "claims.csv").exists()
-    produced = metric_bytes(tmp_path)
-    assert len(produced) == 9 + 8 + 7 * 3  # returns; prediction; embeddings, clustering, pca
-    assert produced == subset(metric_bytes(smoke_run), produced)  # the same numbers as the local run
+    # The same numbers as the local run, file for file.
+    assert metric_bytes(tmp_path) == metric_bytes(smoke_run)
     with capsys.disabled():
-        print(f"\nsmoke preset through Slurm: {planned} jobs in {wall:.0f} s")
+        print(f"\nsmoke preset through Slurm: {planned} jobs as {len(slurm_jobs)} Slurm jobs in {wall:.0f} s")

@@ -10,6 +10,7 @@ from typing import Mapping
 
 import torch
 
+from hpm.catalog import ENV_NAMES
 from hpm.envs.base import PerturbedEnv, SettingError
 from hpm.envs.locomotion import AntEnv, HalfCheetahEnv, HopperEnv, SlimHumanoidEnv, SwimmerEnv
 from hpm.envs.pendulum import PendulumEnv
@@ -18,7 +19,7 @@ ENVS: dict[str, type[PerturbedEnv]] = {
     cls.name: cls
     for cls in (PendulumEnv, HalfCheetahEnv, SwimmerEnv, AntEnv, SlimHumanoidEnv, HopperEnv)
 }
-ENV_NAMES = tuple(ENVS)
+assert tuple(ENVS) == ENV_NAMES, "hpm.catalog declares the envs, in this order"
 
 
 def env_class(name: str) -> type[PerturbedEnv]:

@@ -18,6 +18,8 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
+from hpm import catalog
+
 
 class SettingError(ValueError):
     """A setting that names unknown parameters, misses one, or has a factor that is not > 0."""
@@ -25,13 +27,18 @@ class SettingError(ValueError):
 
 class PerturbedEnv(gymnasium.Env):
     name: ClassVar[str]
-    parameters: ClassVar[tuple[str, ...]]
+    parameters: ClassVar[tuple[str, ...]]  # bound from hpm.catalog by `name`
     default_episode_length: ClassVar[int]
     extra_observation_dims: ClassVar[int] = 0  # entries _observe adds to the base observation
     # True where the base env clips its input to the control range itself: clipping the
     # normalised action first would change nothing, so the hot path skips it.
     base_clips_actions: ClassVar[bool] = False
     metadata = {"render_modes": []}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "name" in cls.__dict__:
+            cls.parameters = catalog.env_parameters(cls.name)
 
     def __init__(
         self,

@@ -81,7 +81,6 @@ class LocomotionEnv(PerturbedEnv):
 
 class HalfCheetahEnv(LocomotionEnv):
     name = "halfcheetah"
-    parameters = ("mass", "damping")
     default_episode_length = 1000
     gym_id = "HalfCheetah-v5"
 
@@ -92,7 +91,6 @@ class HalfCheetahEnv(LocomotionEnv):
 
 class SwimmerEnv(LocomotionEnv):
     name = "swimmer"
-    parameters = ("mass", "damping")
     default_episode_length = 500
     gym_id = "Swimmer-v5"
 
@@ -103,7 +101,6 @@ class SwimmerEnv(LocomotionEnv):
 
 class HopperEnv(LocomotionEnv):
     name = "hopper"
-    parameters = ("mass",)
     default_episode_length = 500
     gym_id = "Hopper-v5"
     # Always healthy: no termination and a constant alive bonus of 1, as in the baselines.
@@ -121,7 +118,6 @@ class HopperEnv(LocomotionEnv):
 
 class AntEnv(LocomotionEnv):
     name = "ant"
-    parameters = ("mass",)
     default_episode_length = 1000
     gym_id = "Ant-v5"
     # The baselines' Ant reward: x-velocity - 0.005 |a|^2 + 0.05 (alive), no contact terms.
@@ -152,7 +148,6 @@ class AntEnv(LocomotionEnv):
 
 class SlimHumanoidEnv(LocomotionEnv):
     name = "slim_humanoid"
-    parameters = ("mass", "damping")
     default_episode_length = 1000
     gym_id = "Humanoid-v5"
     control_scale = 0.4

@@ -9,10 +9,10 @@ import pandas as pd
 import torch
 
 from hpm import envs
-from hpm.planning.cem import CEMConfig
 from hpm.planning.mpc import MPC, model_objective_factory, run_episodes, true_objective_factory
 from hpm.seeding import derive_seed
 from hpm.settings import setting_id
+from hpm.specs import CEMConfig
 
 
 def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],

@@ -12,7 +12,8 @@ The shared dynamics model, training loop, planner and evaluation see only this i
                                         the z that is clustered (default: online_context())
     prepare_fit(iteration, data)        called before each fit (normalisers, schedules)
 
-Options come from the config's method table; `defaults` names every option a kind takes.
+Options come from the config's method table; hpm.catalog declares every option a kind takes (its
+`defaults` here) and its traits, so the workflow can read them without torch.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ from typing import Any, ClassVar
 
 import torch
 from torch import nn
+
+from hpm import catalog
 
 
 @dataclass(frozen=True)
@@ -64,9 +67,17 @@ class Batch:
 
 class Method(nn.Module):
     kind: ClassVar[str]
-    learns_model: ClassVar[bool] = True
-    has_embedding: ClassVar[bool] = True  # a z worth clustering
+    # bound from hpm.catalog by `kind` when a subclass declares one
+    learns_model: ClassVar[bool]
+    has_embedding: ClassVar[bool]  # a z worth clustering
     defaults: ClassVar[dict[str, Any]] = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "kind" in cls.__dict__:
+            declared = catalog.method_kind(cls.kind)
+            cls.learns_model, cls.has_embedding = declared.learns_model, declared.has_embedding
+            cls.defaults = declared.options
 
     def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
         super().__init__()
@@ -112,8 +123,6 @@ class Method(nn.Module):
 class EncoderMethod(Method):
     """A method whose z comes from a context encoder over the history (options context_dim,
     encoder_hidden; baselines.md: 256-128-64 ReLU -> 10)."""
-
-    defaults: ClassVar[dict[str, Any]] = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
 
     def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
         super().__init__(dims, options, dynamics_config)

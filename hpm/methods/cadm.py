@@ -9,15 +9,12 @@ from __future__ import annotations
 import dataclasses
 
 from hpm.methods.base import Batch, EncoderMethod
-from hpm.models.dynamics import DynamicsConfig, DynamicsModel
+from hpm.models.dynamics import DynamicsModel
+from hpm.specs import DynamicsConfig
 
 
 class CaDM(EncoderMethod):
     kind = "cadm"
-    defaults = {
-        **EncoderMethod.defaults,
-        "backward_weight": 0.5,
-    }
 
     def __init__(self, dims, options, dynamics_config: DynamicsConfig | None = None):
         super().__init__(dims, options, dynamics_config)

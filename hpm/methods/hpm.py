@@ -29,17 +29,6 @@ def environment_prototypes(trajectory_prototypes: torch.Tensor, weights: torch.T
 
 class HPM(EncoderMethod):
     kind = "hpm"
-    defaults = {
-        **EncoderMethod.defaults,
-        "relation_hidden": [64],        # the relational head h: an MLP on [z, c] (section 4.1)
-        "top_k": 3,                     # trajectory prototypes merged into an environment prototype (section 4.1)
-        "similarity": "cde",            # cde (Eq. 2) or euclidean (the ablation of Figure 5)
-        "beta": 0.6,                    # w = exp(-d / beta), d in units of its std over the batch
-        "relation_weight": 1.0,         # weight of each of the three relational terms
-        "prototype_prediction_weight": 1.0,  # Eq. 4 with the prototypes as z
-        "relation_samples": 128,        # z per step in the relational terms
-        "intervention_samples": 32,     # (s, a) pairs the direct effect averages over
-    }
 
     def __init__(self, dims, options, dynamics_config=None):
         super().__init__(dims, options, dynamics_config)

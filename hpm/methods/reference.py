@@ -11,7 +11,6 @@ class Vanilla(Method):
     """No context: one model for every setting."""
 
     kind = "vanilla"
-    has_embedding = False
 
     @property
     def context_dim(self):
@@ -44,8 +43,6 @@ class TrueDynamics(Method):
     """Plans in the true simulator; learns nothing (see hpm.planning.rollouts.TrueRollout)."""
 
     kind = "true_dynamics"
-    learns_model = False
-    has_embedding = False
 
     @property
     def context_dim(self):

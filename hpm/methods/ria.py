@@ -20,15 +20,6 @@ from hpm.methods.relational import (RelationHead, direct_effect_distance, interv
 
 class RIA(CaDM):
     kind = "ria"
-    defaults = {
-        **CaDM.defaults,
-        "relation_hidden": [],          # RIA's head: one linear layer on [z_m, z_r]
-        "tau": 0.6,
-        "relation_weight": 1.0,
-        "intervention_weight": 1.0,
-        "relation_samples": 64,         # z per step in the pairwise terms (the direct effect is M^2 x N rows)
-        "intervention_samples": 32,
-    }
 
     def __init__(self, dims, options, dynamics_config=None):
         super().__init__(dims, options, dynamics_config)

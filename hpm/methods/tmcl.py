@@ -17,11 +17,6 @@ from hpm.methods.base import Batch, EncoderMethod
 
 class TMCL(EncoderMethod):
     kind = "tmcl"
-    defaults = {
-        **EncoderMethod.defaults,
-        "heads": 3,
-        "warmup_iterations": 3,  # iterations in which every head learns every segment
-    }
 
     def __init__(self, dims, options, dynamics_config=None):
         super().__init__(dims, options, dynamics_config)

@@ -7,13 +7,12 @@ over all data at each fit, so a checkpoint carries them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 import torch.nn.functional as F
 from torch import nn
 
 from hpm.models.networks import EnsembleMLP
+from hpm.specs import DynamicsConfig
 
 
 class Normalizer(nn.Module):
@@ -32,18 +31,6 @@ class Normalizer(nn.Module):
 
     def denormalize(self, x: torch.Tensor) -> torch.Tensor:
         return x * self.std + self.mean
-
-
-@dataclass(frozen=True)
-class DynamicsConfig:
-    hidden: int = 200
-    layers: int = 4
-    ensemble_size: int = 5
-    probabilistic: bool = True
-    activation: str = "swish"
-    max_logvar_init: float = 0.5
-    min_logvar_init: float = -10.0
-    logvar_bound_weight: float = 0.01
 
 
 class DynamicsModel(nn.Module):

@@ -6,7 +6,8 @@ import torch
 from torch import nn
 
 from hpm.methods import Dims, Method, build_method
-from hpm.models.dynamics import DynamicsConfig, DynamicsModel
+from hpm.models.dynamics import DynamicsModel
+from hpm.specs import DynamicsConfig
 
 
 class WorldModel(nn.Module):

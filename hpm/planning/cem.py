@@ -9,24 +9,11 @@ is optimised alone or with others.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import torch
 
-
-@dataclass(frozen=True)
-class CEMConfig:
-    horizon: int = 30
-    population: int = 200
-    elites: int = 50
-    iterations: int = 5
-    alpha: float = 0.1  # weight of the previous mean/variance in the update
-    init_var: float = 0.25
-
-    def __post_init__(self):
-        if not 0 < self.elites <= self.population:
-            raise ValueError(f"planner: need 0 < elites <= population, got {self.elites} and {self.population}")
+from hpm.specs import CEMConfig
 
 
 Objective = Callable[[torch.Tensor], torch.Tensor]  # (N, P, H, A) -> (N, P) values to maximise

@@ -14,8 +14,9 @@ import torch
 
 from hpm import envs
 from hpm.data.episodes import Episodes
-from hpm.planning.cem import CEMConfig, optimize
+from hpm.planning.cem import optimize
 from hpm.planning.rollouts import ModelRollout, TrueRollout
+from hpm.specs import CEMConfig
 
 # (obs (N, D), histories (N, K, d), log_factors (N, p), one generator per env)
 #   -> objective over (N, P, H, A); env i's randomness comes from generator i alone

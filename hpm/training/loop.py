@@ -8,10 +8,8 @@ so a run resumed from the checkpoint of iteration i continues exactly as it woul
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -24,50 +22,14 @@ from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.io import atomic_path
 from hpm.methods import Batch, Dims
-from hpm.models.dynamics import DynamicsConfig
 from hpm.models.world import WorldModel
-from hpm.planning.cem import CEMConfig
 from hpm.planning.mpc import MPC, model_objective_factory, run_episodes
 from hpm.seeding import derive_seed
+from hpm.specs import TrainConfig
 
 
 class TrainingError(RuntimeError):
     pass
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    env: str
-    method: str
-    method_kind: str
-    seed: int
-    base_seed: int
-    episode_length: int
-    train_settings: list[dict[str, float]]
-    method_options: dict[str, Any] = field(default_factory=dict)
-    dynamics: DynamicsConfig = DynamicsConfig()
-    planner: CEMConfig = CEMConfig()
-    particles: int = 20
-    rows_per_pass: int = 0
-    history_length: int = 10
-    iterations: int = 20
-    epochs: int = 50
-    batch_size: int = 256  # transitions per ensemble member and step
-    segment_length: int = 5  # F: consecutive steps that share one z (baselines.md: T-MCL and RIA use 5)
-    segments_per_trajectory: int = 4  # segments a batch draws from each trajectory it picks
-    learning_rate: float = 1e-3
-    weight_decay: float = 0.0
-    episodes_per_iteration: int = 10
-
-    def fingerprint(self) -> str:
-        return hashlib.sha256(json.dumps(dataclasses.asdict(self), sort_keys=True).encode()).hexdigest()[:16]
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "TrainConfig":
-        d = dict(d)
-        d["dynamics"] = DynamicsConfig(**d.get("dynamics", {}))
-        d["planner"] = CEMConfig(**d.get("planner", {}))
-        return cls(**d)
 
 
 def build_world(config: TrainConfig, obs_dim: int, act_dim: int, num_trajectories: int) -> WorldModel:

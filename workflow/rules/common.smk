@@ -1,8 +1,9 @@
 # Config validation and the target lists every rule file shares; the logic is in hpm.pipeline.
+# Nothing here imports torch (hpm.catalog, hpm.specs): every cluster job parses this twice.
 import sys
 
+from hpm.catalog import ENV_NAMES
 from hpm.config import validate_config
-import hpm.envs
 import hpm.pipeline as pipeline
 
 validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
@@ -12,7 +13,7 @@ METHODS_WITH_MODEL = [m for m in config["method_table"] if pipeline.learns_model
 
 
 wildcard_constraints:
-    env="|".join(hpm.envs.ENV_NAMES),
+    env="|".join(ENV_NAMES),
     split="|".join(pipeline.DATA_SPLITS),
     setting="[a-z]+[0-9.]+(_[a-z]+[0-9.]+)*",
     method="[A-Za-z0-9_-]+",

@@ -1,0 +1,85 @@
+"""What each env and method kind is, declared without torch, MuJoCo or gymnasium.
+
+Snakemake reads this while it parses the workflow, and on a cluster every job parses the
+workflow twice (the batch job and its job step), so these facts stay import-light. The env
+classes (hpm.envs) and method classes (hpm.methods) take their parameters, traits and
+options from here by name; tests/test_catalog.py checks that the two sides agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+# The scale factors a setting of each env must give, in the order the env applies them.
+ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "pendulum": ("mass", "length"),
+    "halfcheetah": ("mass", "damping"),
+    "swimmer": ("mass", "damping"),
+    "ant": ("mass",),
+    "slim_humanoid": ("mass", "damping"),
+    "hopper": ("mass",),
+}
+ENV_NAMES = tuple(ENV_PARAMETERS)
+
+# Envs with a batched torch simulator (`true_step`), which true_dynamics plans in (README: Methods).
+TORCH_SIMULATED_ENVS = frozenset({"pendulum"})
+
+
+def env_parameters(env: str) -> tuple[str, ...]:
+    try:
+        return ENV_PARAMETERS[env]
+    except KeyError:
+        raise KeyError(f"unknown env {env!r}; known envs: {', '.join(ENV_NAMES)}") from None
+
+
+@dataclass(frozen=True)
+class MethodKind:
+    learns_model: bool = True   # False: plans without a learned model (true_dynamics)
+    has_embedding: bool = True  # a learned z worth clustering
+    options: dict[str, Any] = field(default_factory=dict)  # every option the kind takes, with its default
+
+
+# The context encoder's options (baselines.md: 256-128-64 ReLU -> 10).
+_ENCODER = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
+_CADM = {**_ENCODER, "backward_weight": 0.5}
+
+METHOD_KINDS: dict[str, MethodKind] = {
+    "vanilla": MethodKind(has_embedding=False),
+    "oracle": MethodKind(),
+    "context": MethodKind(options=_ENCODER),
+    "true_dynamics": MethodKind(learns_model=False, has_embedding=False),
+    "hpm": MethodKind(options={
+        **_ENCODER,
+        "relation_hidden": [64],        # the relational head h: an MLP on [z, c] (section 4.1)
+        "top_k": 3,                     # trajectory prototypes merged into an environment prototype (section 4.1)
+        "similarity": "cde",            # cde (Eq. 2) or euclidean (the ablation of Figure 5)
+        "beta": 0.6,                    # w = exp(-d / beta), d in units of its std over the batch
+        "relation_weight": 1.0,         # weight of each of the three relational terms
+        "prototype_prediction_weight": 1.0,  # Eq. 4 with the prototypes as z
+        "relation_samples": 128,        # z per step in the relational terms
+        "intervention_samples": 32,     # (s, a) pairs the direct effect averages over
+    }),
+    "ria": MethodKind(options={
+        **_CADM,
+        "relation_hidden": [],          # RIA's head: one linear layer on [z_m, z_r]
+        "tau": 0.6,
+        "relation_weight": 1.0,
+        "intervention_weight": 1.0,
+        "relation_samples": 64,         # z per step in the pairwise terms (the direct effect is M^2 x N rows)
+        "intervention_samples": 32,
+    }),
+    "cadm": MethodKind(options=_CADM),
+    "tmcl": MethodKind(options={
+        **_ENCODER,
+        "heads": 3,
+        "warmup_iterations": 3,  # iterations in which every head learns every segment
+    }),
+}
+
+
+def method_kind(kind: str) -> MethodKind:
+    try:
+        return METHOD_KINDS[kind]
+    except KeyError:
+        raise ValueError(f"unknown method kind {kind!r}; known kinds: {', '.join(METHOD_KINDS)}") from None
