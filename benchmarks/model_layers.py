@@ -1,0 +1,107 @@
+"""Where the planner's model evaluations lose FLOP rate: each layer of the paper's model.
+
+    python benchmarks/model_layers.py [--rows 800] [--threads 2]
+
+The paper's dynamics model on halfcheetah (obs 18, action 6, z 10; ensemble of 5 x (4 x 200
+swish); planner.rows_per_pass 4000 = 800 rows per member). Per layer, as a fraction of a
+dense float32 2048^2 matmul measured in the same run:
+  bmm           the batched matmul alone;
+  layer         what the model runs (EnsembleLinear: bmm + in-place bias, then SiLU in place);
+  oneDNN fused  per member, oneDNN's linear with bias and swish fused in its epilogue on
+                prepacked weights (torch's internal mkldnn ops): what a fused kernel reaches.
+Then the whole forward pass and predict_next (input normalisation, log-variance bounds,
+sampling) as the planner calls it. Inputs are on the scale a trained model sees (unit
+normal), not large values whose exp() takes the slow path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+
+from hpm.methods import Dims
+from hpm.models.world import WorldModel
+from hpm.specs import DynamicsConfig
+from planner_throughput import matmul_rate
+
+OBS, ACT, CONTEXT = 18, 6, 10
+
+
+def seconds_per_call(fn, calls: int = 200, repeats: int = 5) -> float:
+    """The fastest of `repeats` averages over `calls` calls, after a warm-up."""
+    with torch.no_grad():
+        for _ in range(10):
+            fn()
+        best = float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best = min(best, (time.perf_counter() - start) / calls)
+    return best
+
+
+def fused_layer(weight: torch.Tensor, bias: torch.Tensor, rows: int, activation: str):
+    """oneDNN linear + bias (+ swish) per member on prepacked weights, or None without oneDNN."""
+    ops = torch.ops.mkldnn
+    if not (torch.backends.mkldnn.is_available() and hasattr(ops, "_linear_pointwise")
+            and hasattr(ops, "_reorder_linear_weight")):
+        return None
+    packed = [ops._reorder_linear_weight(weight[e].t().contiguous(), rows) for e in range(len(weight))]
+    biases = [bias[e, 0].contiguous() for e in range(len(weight))]
+    attr = "swish" if activation == "swish" else "none"
+    return lambda xs: [ops._linear_pointwise(x, w, b, attr, [], "") for x, w, b in zip(xs, packed, biases)]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--rows", type=int, default=800, help="rows per ensemble member of one pass")
+    parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(0)
+    config = DynamicsConfig()
+    world = WorldModel(Dims(OBS, ACT, 2, 10), "context", {"context_dim": CONTEXT}, config)
+    world.eval()
+    dynamics, e, rows = world.dynamics, config.ensemble_size, args.rows
+    peak = matmul_rate()
+    print(f"threads {args.threads}, {rows} rows per member x {e} members, "
+          f"dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
+    print(f"{'layer':>10} {'bmm':>6} {'layer':>6} {'oneDNN fused':>13}")
+    layers = dynamics.net.layers
+    total_flops, seconds = 0, {"bmm": 0.0, "layer": 0.0, "fused": 0.0}  # summed over the layers
+    for i, layer in enumerate(layers):
+        k, n = layer.weight.shape[1:]
+        flops = 2 * e * rows * k * n
+        total_flops += flops
+        x = torch.randn(e, rows, k)
+        activation = config.activation if i < len(layers) - 1 else "none"
+
+        def model_layer():
+            out = layer(x)
+            return torch.nn.functional.silu(out, inplace=True) if activation == "swish" else out
+
+        timed = {"bmm": seconds_per_call(lambda: torch.bmm(x, layer.weight)), "layer": seconds_per_call(model_layer)}
+        fused = fused_layer(layer.weight.detach(), layer.bias.detach(), rows, activation)
+        members = list(x)
+        if fused:
+            timed["fused"] = seconds_per_call(lambda: fused(members))
+        for name, t in timed.items():
+            seconds[name] += t
+        fused_text = f"{flops / timed['fused'] / peak:>13.0%}" if fused else f"{'n/a':>13}"
+        print(f"{f'{k}x{n}':>10} {flops / timed['bmm'] / peak:>6.0%} {flops / timed['layer'] / peak:>6.0%} {fused_text}")
+    fused_text = f"{total_flops / seconds['fused'] / peak:>13.0%}" if seconds["fused"] else f"{'n/a':>13}"
+    print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} {total_flops / seconds['layer'] / peak:>6.0%} "
+          f"{fused_text}")
+    obs, action, z, noise = (torch.randn(e, rows, d) for d in (OBS, ACT, CONTEXT, OBS))
+    inputs = torch.cat([obs, action, z], dim=-1)
+    net = total_flops / seconds_per_call(lambda: dynamics.net(inputs))
+    predict = total_flops / seconds_per_call(lambda: dynamics.predict_next(obs, action, z, noise))
+    print(f"whole forward pass (the layers in turn): {net / peak:.0%}; "
+          f"predict_next (normalise, forward, bounds, sample): {predict / peak:.0%}")
+
+
+if __name__ == "__main__":
+    main()
