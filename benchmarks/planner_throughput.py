@@ -1,12 +1,13 @@
 """Planner throughput at the paper's settings, batched over N environments.
 
-    python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2]
+    python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2] [--device cuda]
 
 For each N (fastest of --steps planner steps): environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
 5 iterations, 20 particles over an ensemble of 5, 4 x 200 swish model, z of size 10), the
 time spent inside the model's forward passes, their achieved FLOP rate, and that rate as a
-fraction of a dense float32 matmul's rate measured in the same run. The model is untrained:
-throughput does not depend on its weights.
+fraction of a dense float32 matmul's rate measured in the same run, on the same device. The
+model is untrained: throughput does not depend on its weights. On a GPU each model call is
+bracketed by a synchronisation, so that its time is the kernels' and not their launch.
 """
 
 from __future__ import annotations
@@ -18,18 +19,26 @@ import numpy as np
 import torch
 
 from hpm import envs
+from hpm.device import resolve_device
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory
 from hpm.specs import CEMConfig, DynamicsConfig
 
 
-def matmul_rate(n: int = 2048, repeats: int = 10) -> float:
-    a, b = torch.randn(n, n), torch.randn(n, n)
+def synchronize(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def matmul_rate(n: int = 2048, repeats: int = 10, device: torch.device = torch.device("cpu")) -> float:
+    a, b = torch.randn(n, n, device=device), torch.randn(n, n, device=device)
     a @ b
+    synchronize(device)
     start = time.perf_counter()
     for _ in range(repeats):
         a @ b
+    synchronize(device)
     return 2 * n**3 * repeats / (time.perf_counter() - start)
 
 
@@ -51,30 +60,35 @@ def main() -> None:
                         help="env steps timed per batch size, after one warm-up; the fastest is reported")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
     parser.add_argument("--rows-per-pass", type=int, default=0, help="rows of one model pass (0: all envs at once)")
+    parser.add_argument("--device", default="cpu", help="cpu, cuda, or auto (the config's device values)")
+    parser.add_argument("--matmul-size", type=int, default=2048, help="n of the n x n reference matmul")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    device = resolve_device(args.device)
     cem, particles = CEMConfig(), 20
     cls = envs.env_class(args.env)
     env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10}, DynamicsConfig())
-    world.eval()
-    peak = matmul_rate()
-    print(f"env {args.env}, threads {args.threads}, rows per pass {args.rows_per_pass or 'all'}, "
-          f"dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
+    world.to(device).eval()
+    peak = matmul_rate(args.matmul_size, device=device)
+    print(f"env {args.env}, device {device}, threads {args.threads}, rows per pass {args.rows_per_pass or 'all'}, "
+          f"dense {args.matmul_size}^2 float32 matmul: {peak / 1e9:.1f} GFLOP/s")
     print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} {'overhead':>9}")
     for n in args.batches:
         model_time = [0.0]
         forward = world.dynamics.predict_next
 
         def timed(*a, **k):
+            synchronize(device)
             start = time.perf_counter()
             out = forward(*a, **k)
+            synchronize(device)
             model_time[0] += time.perf_counter() - start
             return out
 
         world.dynamics.predict_next = timed
-        mpc = MPC(model_objective_factory(world, args.env, particles, args.rows_per_pass), cem, act_dim)
+        mpc = MPC(model_objective_factory(world, args.env, particles, args.rows_per_pass), cem, act_dim, device)
         mpc.reset(list(range(n)))
         obs = torch.as_tensor(np.stack([env.reset(seed=i)[0] for i in range(n)]), dtype=torch.float32)
         histories = torch.zeros(n, 10, obs_dim + act_dim)
