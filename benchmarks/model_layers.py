@@ -1,8 +1,8 @@
 """Where the planner's model evaluations lose FLOP rate: each layer of the paper's model.
 
-    python benchmarks/model_layers.py [--rows 800] [--threads 2]
+    python benchmarks/model_layers.py [--env halfcheetah] [--rows 800] [--threads 2]
 
-The paper's dynamics model on halfcheetah (obs 18, action 6, z 10; ensemble of 5 x (4 x 200
+The paper's dynamics model (halfcheetah: obs 18, action 6; z 10; ensemble of 5 x (4 x 200
 swish); planner.rows_per_pass 4000 = 800 rows per member). Per layer, as a fraction of a
 dense float32 2048^2 matmul measured in the same run:
   bmm           the batched matmul alone;
@@ -21,12 +21,13 @@ import time
 
 import torch
 
+from hpm import envs
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.specs import DynamicsConfig
 from planner_throughput import matmul_rate
 
-OBS, ACT, CONTEXT = 18, 6, 10
+CONTEXT_DIM, HISTORY_LENGTH = 10, 10  # the paper's z and history (K) sizes
 
 
 def seconds_per_call(fn, calls: int = 200, repeats: int = 5) -> float:
@@ -57,17 +58,22 @@ def fused_layer(weight: torch.Tensor, bias: torch.Tensor, rows: int, activation:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="halfcheetah")
     parser.add_argument("--rows", type=int, default=800, help="rows per ensemble member of one pass")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     config = DynamicsConfig()
-    world = WorldModel(Dims(OBS, ACT, 2, 10), "context", {"context_dim": CONTEXT}, config)
+    cls = envs.env_class(args.env)
+    env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), HISTORY_LENGTH), "context",
+                       {"context_dim": CONTEXT_DIM}, config)
     world.eval()
     dynamics, e, rows = world.dynamics, config.ensemble_size, args.rows
     peak = matmul_rate()
-    print(f"threads {args.threads}, {rows} rows per member x {e} members, "
+    print(f"env {args.env}, threads {args.threads}, {rows} rows per member x {e} members, "
           f"dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
     print(f"{'layer':>10} {'bmm':>6} {'layer':>6} {'oneDNN fused':>13}")
     layers = dynamics.net.layers
@@ -95,12 +101,12 @@ def main() -> None:
     fused_text = f"{total_flops / seconds['fused'] / peak:>13.0%}" if seconds["fused"] else f"{'n/a':>13}"
     print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} {total_flops / seconds['layer'] / peak:>6.0%} "
           f"{fused_text}")
-    obs, action, z, noise = (torch.randn(e, rows, d) for d in (OBS, ACT, CONTEXT, OBS))
+    obs, action, z, noise = (torch.randn(e, rows, d) for d in (obs_dim, act_dim, CONTEXT_DIM, obs_dim))
     inputs = torch.cat([obs, action, z], dim=-1)
-    net = total_flops / seconds_per_call(lambda: dynamics.net(inputs))
-    predict = total_flops / seconds_per_call(lambda: dynamics.predict_next(obs, action, z, noise))
-    print(f"whole forward pass (the layers in turn): {net / peak:.0%}; "
-          f"predict_next (normalise, forward, bounds, sample): {predict / peak:.0%}")
+    forward_rate = total_flops / seconds_per_call(lambda: dynamics.net(inputs))
+    predict_rate = total_flops / seconds_per_call(lambda: dynamics.predict_next(obs, action, z, noise))
+    print(f"whole forward pass (the layers in turn): {forward_rate / peak:.0%}; "
+          f"predict_next (normalise, forward, bounds, sample): {predict_rate / peak:.0%}")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ options from here by name; tests/test_catalog.py checks that the two sides agree
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
+from typing import Any, Mapping
 
 # The scale factors a setting of each env must give, in the order the env applies them.
 ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
@@ -37,14 +38,17 @@ def env_parameters(env: str) -> tuple[str, ...]:
 class MethodKind:
     learns_model: bool = True   # False: plans without a learned model (true_dynamics)
     has_embedding: bool = True  # a learned z worth clustering
-    options: dict[str, Any] = field(default_factory=dict)  # every option the kind takes, with its default
+    options: Mapping[str, Any] = field(default_factory=dict)  # every option the kind takes, with its default
+
+    def __post_init__(self):
+        object.__setattr__(self, "options", MappingProxyType(dict(self.options)))  # read-only: classes share it
 
 
 # The context encoder's options (baselines.md: 256-128-64 ReLU -> 10).
 _ENCODER = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
 _CADM = {**_ENCODER, "backward_weight": 0.5}
 
-METHOD_KINDS: dict[str, MethodKind] = {
+KINDS: dict[str, MethodKind] = {
     "vanilla": MethodKind(has_embedding=False),
     "oracle": MethodKind(),
     "context": MethodKind(options=_ENCODER),
@@ -80,6 +84,6 @@ METHOD_KINDS: dict[str, MethodKind] = {
 
 def method_kind(kind: str) -> MethodKind:
     try:
-        return METHOD_KINDS[kind]
+        return KINDS[kind]
     except KeyError:
-        raise ValueError(f"unknown method kind {kind!r}; known kinds: {', '.join(METHOD_KINDS)}") from None
+        raise ValueError(f"unknown method kind {kind!r}; known kinds: {', '.join(KINDS)}") from None

@@ -13,7 +13,7 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
-from hpm.catalog import METHOD_KINDS
+from hpm import catalog
 
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -45,7 +45,7 @@ def _check_relations(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
     for name, entry in config["method_table"].items():
-        allowed = METHOD_KINDS[entry["kind"]].options
+        allowed = catalog.KINDS[entry["kind"]].options
         for option in entry:
             if option not in ("kind", "envs") and option not in allowed:
                 raise ConfigError(f"invalid config: config key 'method_table.{name}.{option}': kind {entry['kind']!r} "

@@ -46,8 +46,8 @@ def has_embedding(config: Mapping, method: str) -> bool:
 
 
 def method_applies(config: Mapping, env: str, method: str) -> bool:
-    """An entry's `envs` limits where it runs; true_dynamics needs a torch simulator of the env,
-    and only pendulum has one (README: Methods)."""
+    """An entry's `envs` limits where it runs; true_dynamics needs a torch simulator of the env
+    (hpm.catalog.TORCH_SIMULATED_ENVS; README: Methods)."""
     if env not in config["method_table"][method].get("envs", [env]):
         return False
     if method_entry(config, method)["kind"] == "true_dynamics":

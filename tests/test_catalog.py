@@ -2,23 +2,33 @@
 without torch, MuJoCo or gymnasium (what keeps every cluster job's two parses short)."""
 
 import os
+import re
 import sys
 
+import pytest
 import yaml
 
 from hpm import catalog, envs
+from hpm.envs.pendulum import PendulumEnv
 from hpm.methods import METHOD_KINDS
+from hpm.methods.reference import Oracle
 from workflow_runs import REPO, snakemake
 
 
-def test_method_classes_take_their_traits_and_options_from_the_catalog():
-    assert set(METHOD_KINDS) == set(catalog.METHOD_KINDS)
-    for kind, cls in METHOD_KINDS.items():
-        declared = catalog.METHOD_KINDS[kind]
-        assert (cls.learns_model, cls.has_embedding, cls.defaults) == (
-            declared.learns_model, declared.has_embedding, declared.options), kind
-    assert not METHOD_KINDS["true_dynamics"].learns_model
+def test_every_kind_has_a_class_with_the_catalogs_traits():
+    assert set(METHOD_KINDS) == set(catalog.KINDS)
+    assert [kind for kind, cls in METHOD_KINDS.items() if cls.kind != kind] == []
+    assert not METHOD_KINDS["true_dynamics"].learns_model and not METHOD_KINDS["vanilla"].has_embedding
     assert METHOD_KINDS["ria"].defaults["backward_weight"] == 0.5  # RIA builds on CaDM's options
+    with pytest.raises(TypeError):
+        METHOD_KINDS["hpm"].defaults["top_k"] = 5  # shared by every model of the kind: read-only
+
+
+def test_class_bodies_cannot_contradict_the_catalog():
+    with pytest.raises(TypeError, match="come from hpm.catalog"):
+        type("Contradicting", (Oracle,), {"kind": "oracle", "has_embedding": False})
+    with pytest.raises(TypeError, match="come from hpm.catalog"):
+        type("Contradicting", (PendulumEnv,), {"name": "pendulum", "parameters": ("mass",)})
 
 
 def test_env_classes_take_their_parameters_from_the_catalog():
@@ -28,11 +38,26 @@ def test_env_classes_take_their_parameters_from_the_catalog():
         assert hasattr(cls, "true_step") == (name in catalog.TORCH_SIMULATED_ENVS), name
 
 
-def test_schema_enumerates_the_catalog():
+def enums(node):
+    """Every `enum` list in a schema."""
+    if isinstance(node, dict):
+        yield from ([node["enum"]] if "enum" in node else [])
+        for value in node.values():
+            yield from enums(value)
+    elif isinstance(node, list):
+        for value in node:
+            yield from enums(value)
+
+
+def test_schema_names_the_catalogs_envs_kinds_and_options():
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
-    assert schema["properties"]["envs"]["items"]["enum"] == list(catalog.ENV_NAMES)
+    env_lists = [e for e in enums(schema) if "pendulum" in e]
+    assert len(env_lists) == 2 and all(e == list(catalog.ENV_NAMES) for e in env_lists)
+    assert schema["$defs"]["per_env_positive_int"]["required"] == list(catalog.ENV_NAMES)
     entry = schema["properties"]["method_table"]["additionalProperties"]["properties"]
-    assert entry["kind"]["enum"] == list(catalog.METHOD_KINDS)
+    assert entry["kind"]["enum"] == list(catalog.KINDS)
+    options = {option for kind in catalog.KINDS.values() for option in kind.options}
+    assert set(entry) - {"kind", "envs"} == options
 
 
 def test_workflow_parses_and_plans_without_torch(tmp_path):
@@ -43,4 +68,4 @@ def test_workflow_parses_and_plans_without_torch(tmp_path):
         (blockers / f"{module}.py").write_text(f"raise ImportError('the workflow parse imported {module}')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(blockers), *sys.path])}
     result = snakemake(tmp_path / "run", "-n", "-j2", "all", env=env)
-    assert "222" in result.stdout  # every job of the smoke preset was planned
+    assert re.search(r"^total\s+222$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned

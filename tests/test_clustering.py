@@ -3,7 +3,6 @@
 import numpy as np
 import pandas as pd
 import pytest
-import torch
 
 from hpm.cli import main
 from hpm.data.episodes import collect_random_episodes

@@ -19,7 +19,6 @@ ENVS: dict[str, type[PerturbedEnv]] = {
     cls.name: cls
     for cls in (PendulumEnv, HalfCheetahEnv, SwimmerEnv, AntEnv, SlimHumanoidEnv, HopperEnv)
 }
-assert tuple(ENVS) == ENV_NAMES, "hpm.catalog declares the envs, in this order"
 
 
 def env_class(name: str) -> type[PerturbedEnv]:

@@ -38,6 +38,8 @@ class PerturbedEnv(gymnasium.Env):
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         if "name" in cls.__dict__:
+            if "parameters" in cls.__dict__:
+                raise TypeError(f"{cls.__name__}: parameters come from hpm.catalog, not the class body")
             cls.parameters = catalog.env_parameters(cls.name)
 
     def __init__(

@@ -1,9 +1,11 @@
-"""The method table: kind name -> Method class. A new method is one module plus an entry here."""
+"""The method table: kind name -> Method class. A new method is one module, an entry here, and
+its traits and options in hpm.catalog.KINDS."""
 
 from __future__ import annotations
 
 from typing import Any
 
+from hpm import catalog
 from hpm.methods.base import Batch, Dims, Method
 from hpm.methods.cadm import CaDM
 from hpm.methods.hpm import HPM
@@ -17,10 +19,8 @@ METHOD_KINDS: dict[str, type[Method]] = {
 
 
 def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None, dynamics_config=None) -> Method:
-    try:
-        cls = METHOD_KINDS[kind]
-    except KeyError:
-        raise ValueError(f"unknown method kind {kind!r}; known kinds: {', '.join(METHOD_KINDS)}") from None
+    catalog.method_kind(kind)  # an unknown kind: the error names the known ones
+    cls = METHOD_KINDS[kind]
     return cls(dims, options or {}, dynamics_config)
 
 

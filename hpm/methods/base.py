@@ -75,6 +75,9 @@ class Method(nn.Module):
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         if "kind" in cls.__dict__:
+            overridden = [name for name in ("learns_model", "has_embedding", "defaults") if name in cls.__dict__]
+            if overridden:
+                raise TypeError(f"{cls.__name__}: {', '.join(overridden)} come from hpm.catalog, not the class body")
             declared = catalog.method_kind(cls.kind)
             cls.learns_model, cls.has_embedding = declared.learns_model, declared.has_embedding
             cls.defaults = declared.options

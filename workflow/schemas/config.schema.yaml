@@ -94,7 +94,7 @@ properties:
           minItems: 1
           uniqueItems: true
           items: {enum: [pendulum, halfcheetah, swimmer, ant, slim_humanoid, hopper]}
-        # Options; each kind takes only its own (hpm.catalog.METHOD_KINDS), checked by hpm.config.
+        # Options; each kind takes only its own (hpm.catalog.KINDS), checked by hpm.config.
         context_dim: {$ref: "#/$defs/positive_int"}
         encoder_hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_int"}}
         relation_hidden: {description: "relational head's hidden sizes; [] is linear", type: array, items: {$ref: "#/$defs/positive_int"}}
