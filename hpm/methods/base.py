@@ -19,7 +19,7 @@ Options come from the config's method table; hpm.catalog declares every option a
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Mapping
 
 import torch
 from torch import nn
@@ -70,7 +70,7 @@ class Method(nn.Module):
     # bound from hpm.catalog by `kind` when a subclass declares one
     learns_model: ClassVar[bool]
     has_embedding: ClassVar[bool]  # a z worth clustering
-    defaults: ClassVar[dict[str, Any]] = {}
+    defaults: ClassVar[Mapping[str, Any]] = {}
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

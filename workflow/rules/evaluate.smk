@@ -45,7 +45,7 @@ rule prediction:
         "results/benchmarks/prediction/{env}/{method}/seed{seed}.tsv"
     threads: 1
     resources:
-        mem_mb=4000,
+        mem_mb=2000,
         runtime=60,
     shell:
         "{PYTHON} -m hpm prediction --model {input.model} --train-data {input.heldout}"
@@ -69,7 +69,7 @@ rule embeddings:
     threads: 1
     resources:
         mem_mb=2000,
-        runtime=30,
+        runtime=60,
     shell:
         "{PYTHON} -m hpm embeddings --model {input.model} --train-data {input.heldout}"
         " --test-data {input.test} --stride {params.stride} --out {output} --fingerprint {params.fingerprint}"

@@ -30,7 +30,7 @@ rule report:
     threads: 1
     resources:
         mem_mb=4000,
-        runtime=30,
+        runtime=60,
     shell:
         "{PYTHON} -m hpm report --returns {input.returns} --prediction {input.prediction}"
         " --clustering {input.clustering} --pca {input.pca} --logs {input.logs}"

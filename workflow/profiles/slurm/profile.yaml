@@ -4,7 +4,7 @@
 #
 # Every job is an sbatch job on the shared file system; this process only submits and polls.
 # Threads per job come from the config's `threads:` (they fix the torch thread count, and so the
-# numbers); memory and runtime per rule are below. README: "Running on a cluster".
+# numbers); memory and runtime come from each rule's `resources:`. README: "Running on a cluster".
 executor: slurm
 jobs: 200                       # jobs queued in Slurm at once
 latency-wait: 60                # shared file systems can show a finished job's outputs late
@@ -16,15 +16,7 @@ slurm-no-account: true
 slurm-status-command: squeue
 default-resources:
   slurm_partition: main         # your cluster's partition: --default-resources slurm_partition=NAME
-  mem_mb: 1000
+  mem_mb: 1000                  # for a rule that sets none (every rule here does)
   runtime: 30                   # minutes
-set-resources:
-  collect: {mem_mb: 1000, runtime: 30}
-  train: {mem_mb: 4000, runtime: 1440}       # the paper protocol's longest jobs (README: Presets)
-  returns: {mem_mb: 4000, runtime: 720}
-  prediction: {mem_mb: 2000, runtime: 60}
-  embeddings: {mem_mb: 2000, runtime: 60}
-  clustering: {mem_mb: 2000, runtime: 30}
-  report: {mem_mb: 4000, runtime: 60}
 # A GPU for the model jobs, where the cluster has one (they use it with `device: auto`):
 #   --set-resources train:gpu=1 returns:gpu=1
