@@ -6,6 +6,8 @@ The paper's dynamics model (halfcheetah: obs 18, action 6; z 10; ensemble of 5 x
 swish); planner.rows_per_pass 4000 = 800 rows per member). Per layer, as a fraction of a
 dense float32 2048^2 matmul measured in the same run:
   bmm           the batched matmul alone;
+  bmm+SiLU      the matmul, then torch's SiLU in place: the layer with its bias add made free,
+                the most that fusing the bias (and nothing else) could give;
   layer         what the model runs (EnsembleLinear: bmm + in-place bias, then SiLU in place);
   oneDNN fused  per member, oneDNN's linear with bias and swish fused in its epilogue on
                 prepacked weights (torch's internal mkldnn ops): what a fused kernel reaches.
@@ -75,9 +77,9 @@ def main() -> None:
     peak = matmul_rate()
     print(f"env {args.env}, threads {args.threads}, {rows} rows per member x {e} members, "
           f"dense 2048^2 matmul: {peak / 1e9:.1f} GFLOP/s")
-    print(f"{'layer':>10} {'bmm':>6} {'layer':>6} {'oneDNN fused':>13}")
+    print(f"{'layer':>10} {'bmm':>6} {'bmm+SiLU':>9} {'layer':>6} {'oneDNN fused':>13}")
     layers = dynamics.net.layers
-    total_flops, seconds = 0, {"bmm": 0.0, "layer": 0.0, "fused": 0.0}  # summed over the layers
+    total_flops, seconds = 0, {"bmm": 0.0, "bmm_silu": 0.0, "layer": 0.0, "fused": 0.0}  # summed over the layers
     for i, layer in enumerate(layers):
         k, n = layer.weight.shape[1:]
         flops = 2 * e * rows * k * n
@@ -89,7 +91,12 @@ def main() -> None:
             out = layer(x)
             return torch.nn.functional.silu(out, inplace=True) if activation == "swish" else out
 
-        timed = {"bmm": seconds_per_call(lambda: torch.bmm(x, layer.weight)), "layer": seconds_per_call(model_layer)}
+        def bmm_silu():
+            out = torch.bmm(x, layer.weight)
+            return torch.nn.functional.silu(out, inplace=True) if activation == "swish" else out
+
+        timed = {"bmm": seconds_per_call(lambda: torch.bmm(x, layer.weight)), "bmm_silu": seconds_per_call(bmm_silu),
+                 "layer": seconds_per_call(model_layer)}
         fused = fused_layer(layer.weight.detach(), layer.bias.detach(), rows, activation)
         members = list(x)
         if fused:
@@ -97,10 +104,18 @@ def main() -> None:
         for name, t in timed.items():
             seconds[name] += t
         fused_text = f"{flops / timed['fused'] / peak:>13.0%}" if fused else f"{'n/a':>13}"
-        print(f"{f'{k}x{n}':>10} {flops / timed['bmm'] / peak:>6.0%} {flops / timed['layer'] / peak:>6.0%} {fused_text}")
+        print(f"{f'{k}x{n}':>10} {flops / timed['bmm'] / peak:>6.0%} {flops / timed['bmm_silu'] / peak:>9.0%} "
+              f"{flops / timed['layer'] / peak:>6.0%} {fused_text}")
     fused_text = f"{total_flops / seconds['fused'] / peak:>13.0%}" if seconds["fused"] else f"{'n/a':>13}"
-    print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} {total_flops / seconds['layer'] / peak:>6.0%} "
-          f"{fused_text}")
+    print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} {total_flops / seconds['bmm_silu'] / peak:>9.0%} "
+          f"{total_flops / seconds['layer'] / peak:>6.0%} {fused_text}")
+    # SiLU's own cost, on a hidden layer's output: what no fusion of the bias or the tail removes.
+    hidden = torch.randn(e, rows, config.hidden)
+    scratch = torch.empty_like(hidden)  # out of place: SiLU in place, repeated, would shrink values to denormals
+    silu_seconds = seconds_per_call(lambda: torch.ops.aten.silu.out(hidden, out=scratch), calls=500)
+    matmul_seconds = seconds_per_call(lambda: torch.bmm(hidden, layers[1].weight))
+    print(f"SiLU on a {config.hidden}-wide layer's output: {silu_seconds / hidden.numel() * 1e9:.2f} ns per element, "
+          f"{silu_seconds / matmul_seconds:.0%} of that layer's bmm")
     obs, action, z, noise = (torch.randn(e, rows, d) for d in (obs_dim, act_dim, CONTEXT_DIM, obs_dim))
     inputs = torch.cat([obs, action, z], dim=-1)
     forward_rate = total_flops / seconds_per_call(lambda: dynamics.net(inputs))

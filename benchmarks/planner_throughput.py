@@ -31,15 +31,22 @@ def synchronize(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
-def matmul_rate(n: int = 2048, repeats: int = 10, device: torch.device = torch.device("cpu")) -> float:
+def matmul_rate(n: int = 2048, repeats: int = 5, rounds: int = 5,
+                device: torch.device = torch.device("cpu")) -> float:
+    """FLOP rate of an n x n float32 matmul: the fastest of `rounds` averages over `repeats`
+    products. The fastest, like the planner's fastest step: on a shared machine the slower
+    rounds measure the neighbours, and a low reference would flatter the fractions."""
     a, b = torch.randn(n, n, device=device), torch.randn(n, n, device=device)
     a @ b
-    synchronize(device)
-    start = time.perf_counter()
-    for _ in range(repeats):
-        a @ b
-    synchronize(device)
-    return 2 * n**3 * repeats / (time.perf_counter() - start)
+    best = float("inf")
+    for _ in range(rounds):
+        synchronize(device)
+        start = time.perf_counter()
+        for _ in range(repeats):
+            a @ b
+        synchronize(device)
+        best = min(best, time.perf_counter() - start)
+    return 2 * n**3 * repeats / best
 
 
 def forward_flops(world: WorldModel, rows: int) -> float:

@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from hpm import catalog, envs
+from hpm.device import DEVICE_CHOICES
 from hpm.envs.pendulum import PendulumEnv
 from hpm.methods import METHOD_KINDS
 from hpm.methods.reference import Oracle
@@ -49,7 +50,7 @@ def enums(node):
             yield from enums(value)
 
 
-def test_schema_names_the_catalogs_envs_kinds_and_options():
+def test_schema_names_the_catalogs_envs_kinds_and_options_and_the_devices():
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
     env_lists = [e for e in enums(schema) if "pendulum" in e]
     assert len(env_lists) == 2 and all(e == list(catalog.ENV_NAMES) for e in env_lists)
@@ -58,6 +59,7 @@ def test_schema_names_the_catalogs_envs_kinds_and_options():
     assert entry["kind"]["enum"] == list(catalog.KINDS)
     options = {option for kind in catalog.KINDS.values() for option in kind.options}
     assert set(entry) - {"kind", "envs"} == options
+    assert schema["properties"]["device"]["enum"] == list(DEVICE_CHOICES)  # what resolve_device accepts
 
 
 def test_workflow_parses_and_plans_without_torch(tmp_path):
