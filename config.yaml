@@ -42,7 +42,7 @@ method_table:
   vanilla: {kind: vanilla}              # no context
   oracle: {kind: oracle}                # z = log of the true scale factors
   context: {kind: context, context_dim: 10}  # encoder trained by the prediction loss alone
-  true_dynamics: {kind: true_dynamics}  # plans in the true simulator (pendulum only)
+  true_dynamics: {kind: true_dynamics}  # plans in the true simulator (torch for pendulum, MuJoCo otherwise)
   cadm: {kind: cadm}                    # + backward model (baselines.md)
   tmcl: {kind: tmcl}                    # 3 heads, winner-takes-all, no adaptation
   ria: {kind: ria}                      # relational intervention among z

@@ -23,10 +23,6 @@ ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
 }
 ENV_NAMES = tuple(ENV_PARAMETERS)
 
-# Envs with a batched torch simulator (`true_step`), which true_dynamics plans in (README: Methods).
-TORCH_SIMULATED_ENVS = frozenset({"pendulum"})
-
-
 def env_parameters(env: str) -> tuple[str, ...]:
     try:
         return ENV_PARAMETERS[env]

@@ -46,13 +46,8 @@ def has_embedding(config: Mapping, method: str) -> bool:
 
 
 def method_applies(config: Mapping, env: str, method: str) -> bool:
-    """An entry's `envs` limits where it runs; true_dynamics needs a torch simulator of the env
-    (hpm.catalog.TORCH_SIMULATED_ENVS; README: Methods)."""
-    if env not in config["method_table"][method].get("envs", [env]):
-        return False
-    if method_entry(config, method)["kind"] == "true_dynamics":
-        return env in catalog.TORCH_SIMULATED_ENVS
-    return True
+    """An entry's `envs` limits where it runs."""
+    return env in config["method_table"][method].get("envs", [env])
 
 
 def runs(config: Mapping):

@@ -36,7 +36,8 @@ def test_env_classes_take_their_parameters_from_the_catalog():
     assert envs.ENV_NAMES == catalog.ENV_NAMES == tuple(envs.ENVS)
     for name, cls in envs.ENVS.items():
         assert cls.parameters == catalog.ENV_PARAMETERS[name]
-        assert hasattr(cls, "true_step") == (name in catalog.TORCH_SIMULATED_ENVS), name
+        # true_dynamics plans in every env: a torch step, or the MuJoCo simulator batched
+        assert hasattr(cls, "true_step") != hasattr(cls, "simulator_states"), name
 
 
 def enums(node):
@@ -70,4 +71,4 @@ def test_workflow_parses_and_plans_without_torch(tmp_path):
         (blockers / f"{module}.py").write_text(f"raise ImportError('the workflow parse imported {module}')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(blockers), *sys.path])}
     result = snakemake(tmp_path / "run", "-n", "-j2", "all", env=env)
-    assert re.search(r"^total\s+222$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned
+    assert re.search(r"^total\s+227$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned

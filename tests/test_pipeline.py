@@ -34,9 +34,9 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     dry = snakemake(tmp_path, "-n", "all")
     assert f"collect          {len(expected)}" in dry.stdout
     # 6 learned methods x 6 envs train and predict, plus hpm_k1 (pendulum) and hpm_euclidean
-    # (pendulum, halfcheetah); true_dynamics plans for pendulum only; all but vanilla are clustered
+    # (pendulum, halfcheetah); true_dynamics plans in all 6 envs; all but vanilla are clustered
     assert "train            39" in dry.stdout and "prediction       39" in dry.stdout
-    assert "returns          40" in dry.stdout
+    assert "returns          45" in dry.stdout
     assert "embeddings       33" in dry.stdout and "clustering       33" in dry.stdout
     assert re.search(r"^report\s+1$", dry.stdout, re.MULTILINE)
     assert not (tmp_path / "results").exists()
@@ -64,7 +64,7 @@ def test_smoke_run_trains_and_evaluates_every_method(smoke_run):
     returns = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("returns.csv"))
     runs = set(returns.groupby(["env", "method"]).groups)
     learned = {(env, m) for env in config["envs"] for m in LEARNED} | VARIANTS
-    assert runs == learned | {("pendulum", "true_dynamics")}
+    assert runs == learned | {(env, "true_dynamics") for env in config["envs"]}
     assert (returns.groupby(["env", "method"]).size() == 4).all()  # (2 test + 2 train settings) x 1 episode
     assert returns["return"].notna().all()
     prediction = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("prediction.csv"))

@@ -68,22 +68,88 @@ def test_true_pendulum_step_matches_the_env():
         obs = next_obs
 
 
+def random_action_returns(name, settings, seeds, steps):
+    """Return of uniform random actions over `steps` steps, per (setting, seed)."""
+    returns = []
+    for setting, seed in zip(settings, seeds):
+        env = envs.make(name, setting, seed=seed)
+        env.reset()
+        rng = np.random.default_rng(seed)
+        returns.append(sum(env.step(rng.uniform(-1, 1, env.action_space.shape))[1] for _ in range(steps)))
+    return returns
+
+
 def test_true_dynamics_planner_swings_the_pendulum_up():
     settings = [{"mass": 1.0, "length": 1.0}, {"mass": 0.8, "length": 0.8}]
     seeds = [0, 1]
     planned = run_episodes("pendulum", settings, 200, MPC(true_objective_factory("pendulum", settings), PLANNER, 1),
                            seeds, 10)
-    random_returns = []
-    for setting, seed in zip(settings, seeds):
-        env = envs.make("pendulum", setting, seed=seed)
-        env.reset()
-        rng = np.random.default_rng(seed)
-        random_returns.append(sum(env.step(rng.uniform(-1, 1, 1))[1] for _ in range(200)))
+    random_returns = random_action_returns("pendulum", settings, seeds, 200)
     planned_returns = [e.rewards.sum() for e in planned]
     assert np.mean(random_returns) < -900  # hanging and flailing
     assert min(planned_returns) > -600 and np.mean(planned_returns) > np.mean(random_returns) + 600
     # upright at the end: cos(theta) close to 1
     assert all(e.next_observations[-1, 0] > 0.95 for e in planned)
+
+
+MUJOCO_ENVS = ["halfcheetah", "hopper", "swimmer", "ant", "slim_humanoid"]
+
+
+@pytest.mark.parametrize("name", MUJOCO_ENVS)
+def test_simulator_rollout_gives_the_envs_own_steps(name):
+    """true_dynamics in a MuJoCo env: the state rebuilt from the observation, rolled out in one
+    batched call, lands where the env's own steps land, in a perturbed setting."""
+    from hpm.planning.rollouts import SimulatorRollout
+
+    cls = envs.env_class(name)
+    setting = {p: 1.3 for p in cls.parameters}
+    env = envs.make(name, setting, episode_length=100)
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=1)
+    for _ in range(5):
+        obs, *_ = env.step(rng.uniform(-1, 1, env.action_space.shape))
+    plans = rng.uniform(-1.2, 1.2, (3, 4) + env.action_space.shape)  # 3 candidates of 4 steps, some clipped
+    returns, observed = [], []
+    for plan in plans:
+        replay = envs.make(name, setting, episode_length=100)
+        replay.reset(seed=1)
+        replay.base.set_state(env.base.data.qpos, env.base.data.qvel)  # env's state, with x and y
+        steps = [replay.step(a) for a in plan]
+        returns.append(sum(s[1] for s in steps))
+        observed.append([s[0] for s in steps])
+    rollout = SimulatorRollout([envs.make(name, setting)], cls.reward)
+    simulated = rollout.returns(torch.tensor(obs)[None], torch.tensor(plans)[None])
+    # Ant-v5's and Humanoid-v5's x-velocity lags a physics sub-step (hpm.envs.locomotion: observations)
+    exact = name not in ("ant", "slim_humanoid")
+    np.testing.assert_allclose(simulated[0].numpy(), returns, atol=1e-9 if exact else 0.02)
+    sim_env = envs.make(name, setting)
+    start = sim_env.simulator_states(obs[None])
+    np.testing.assert_allclose(sim_env.observations(start, start)[0, 1:], obs[1:], atol=1e-12)  # state <-> obs
+
+
+def test_simulator_rollout_ranks_diverging_candidates_last():
+    from hpm.planning.rollouts import SimulatorRollout
+
+    setting = {"mass": 0.2, "damping": 0.2}
+    obs, _ = envs.make("halfcheetah", setting).reset(seed=0)
+    rollout = SimulatorRollout([envs.make("halfcheetah", setting)], envs.env_class("halfcheetah").reward)
+    actions = torch.rand(1, 4, 5, 6, generator=torch.Generator().manual_seed(0)) * 2 - 1
+    calm = rollout.returns(torch.tensor(obs)[None], actions)
+    exploding = obs.copy()
+    exploding[9:] = 1e4  # joint velocities no step survives: MuJoCo resets the simulation
+    assert torch.isfinite(calm).all() and (rollout.returns(torch.tensor(exploding)[None], actions) == -torch.inf).all()
+
+
+def test_true_dynamics_planner_runs_the_halfcheetah_forward():
+    settings = [{"mass": 1.0, "damping": 1.0}, {"mass": 1.5, "damping": 0.5}]
+    seeds = [0, 1]
+    planner = CEMConfig(horizon=10, population=50, elites=10, iterations=3)
+    planned = run_episodes("halfcheetah", settings, 30, MPC(true_objective_factory("halfcheetah", settings), planner, 6),
+                           seeds, 10)
+    random_returns = random_action_returns("halfcheetah", settings, seeds, 30)
+    planned_returns = [e.rewards.sum() for e in planned]
+    # about 60 against -8 to -17 over 30 steps: it runs forward, random actions flail
+    assert min(planned_returns) > max(random_returns) + 30, (planned_returns, random_returns)
 
 
 def untrained_world(obs_dim, act_dim):

@@ -124,3 +124,22 @@ def test_logs_need_run_directory_paths(tmp_path):
     pd.DataFrame({"iteration": [0]}).to_csv(path, index=False)
     with pytest.raises(ValueError, match="not a results/runs"):
         figures.read_logs([path])
+
+
+@pytest.mark.parametrize("true_dynamics_mean, clipped", [(5000.0, True), (150.0, False)])
+def test_returns_figure_keeps_the_learned_methods_readable(true_dynamics_mean, clipped):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    methods = ["vanilla", "true_dynamics", "hpm"]
+    means = np.array([10.0, true_dynamics_mean, 60.0])
+    spread = np.array([5.0, 0.5 * true_dynamics_mean, 5.0])
+    ax.bar(range(3), means)
+    figures._keep_learned_methods_readable(ax, methods, means, spread, spread, np.array([-50.0]))
+    texts = [t.get_text() for t in ax.texts]
+    if clipped:  # the axis spans random actions (-50) to hpm's 65, and says what true_dynamics is
+        assert -80 < ax.get_ylim()[0] < -50 and 65 < ax.get_ylim()[1] < 100
+        assert texts and "5000" in texts[0] and "off scale" in texts[0]
+    else:  # comparable: matplotlib's own limits, nothing written
+        assert ax.get_ylim()[1] > true_dynamics_mean and not texts
+    plt.close(fig)

@@ -102,15 +102,20 @@ class PerturbedEnv(gymnasium.Env):
         self._steps = 0
         return self._observe(base_obs, 0.0), {"setting": dict(self.setting)}
 
-    def step(self, action):
+    def controls(self, actions) -> np.ndarray:
+        """The base env's controls (..., A) for normalised actions (..., A): clipped to [-1, 1]
+        (unless the base clips them itself), then mapped onto the control range."""
         # The hot path of every rollout: plain ufuncs, no per-step allocation beyond numpy's own.
-        control = np.asarray(action, dtype=np.float64)
+        control = np.asarray(actions, dtype=np.float64)
         if not self.base_clips_actions:
             control = np.minimum(np.maximum(control, -1.0), 1.0)
         control = self._action_scale * control
         if self._action_center is not None:
             control += self._action_center
-        base_obs, reward, _, _, info = self.base.step(control)
+        return control
+
+    def step(self, action):
+        base_obs, reward, _, _, info = self.base.step(self.controls(action))
         self._steps += 1
         obs = self._observe(base_obs, info.get("x_velocity", 0.0))
         return obs, float(reward), False, self._steps >= self.episode_length, info

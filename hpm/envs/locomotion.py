@@ -78,6 +78,56 @@ class LocomotionEnv(PerturbedEnv):
             "dof_damping": model.dof_damping.copy(),
         }
 
+    # ------------------------------------ the simulator as a batched model (true_dynamics)
+    # States are MuJoCo's full physics states, which for these models are [time, qpos, qvel]
+    # (no actuator activations, mocap bodies, user data or plugins): `mujoco.rollout`'s layout.
+    observation_velocity_clip: ClassVar[float | None] = None  # the base observation clips qvel (Hopper)
+
+    @property
+    def frame_skip(self) -> int:
+        return self.base.frame_skip
+
+    def _check_state_layout(self) -> None:
+        model = self.base.model
+        if mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS) != 1 + model.nq + model.nv:
+            raise RuntimeError(f"{self.name}: the full physics state is more than [time, qpos, qvel]")
+
+    @property
+    def _hidden_positions(self) -> int:
+        """Leading qpos entries the observation leaves out (x, and y where the root is free)."""
+        model = self.base.model
+        return model.nq + model.nv - self.base.observation_space.shape[0]
+
+    def simulator_states(self, obs: np.ndarray) -> np.ndarray:
+        """Full physics states (B, nstate) with observations obs (B, obs_dim). The positions the
+        observation leaves out are set to 0: on the flat, unbounded floor the dynamics do not
+        depend on them. Hopper's observation clips velocities to +-10, so there the state is
+        that of the clipped observation."""
+        self._check_state_layout()
+        model, hidden = self.base.model, self._hidden_positions
+        shown = model.nq - hidden
+        states = np.zeros((len(obs), 1 + model.nq + model.nv))
+        states[:, 1 + hidden:1 + model.nq] = obs[:, 1:1 + shown]
+        states[:, 1 + model.nq:] = obs[:, 1 + shown:1 + shown + model.nv]
+        return states
+
+    def x_positions(self, states: np.ndarray) -> np.ndarray:
+        """The x position (...,) whose change the v5 reward calls the forward velocity: qpos[0]."""
+        return states[..., 1]
+
+    def observations(self, states: np.ndarray, previous_states: np.ndarray) -> np.ndarray:
+        """Our observations (..., obs_dim) in full physics states (..., nstate) reached one env
+        step after previous_states, as step() would return them. Exactly so for HalfCheetah,
+        Hopper and Swimmer; Ant-v5 and Humanoid-v5 take the positions for their forward velocity
+        from the kinematics of mj_step's last sub-step, one sub-step behind the state, so there the
+        x-velocity differs by about 1e-2 (the rest of the observation is exact)."""
+        model = self.base.model
+        qpos, qvel = states[..., 1:1 + model.nq], states[..., 1 + model.nq:]
+        if self.observation_velocity_clip is not None:
+            qvel = np.clip(qvel, -self.observation_velocity_clip, self.observation_velocity_clip)
+        x_velocity = (self.x_positions(states) - self.x_positions(previous_states)) / self.base.dt
+        return np.concatenate([x_velocity[..., None], qpos[..., self._hidden_positions:], qvel], axis=-1)
+
 
 class HalfCheetahEnv(LocomotionEnv):
     name = "halfcheetah"
@@ -103,6 +153,7 @@ class HopperEnv(LocomotionEnv):
     name = "hopper"
     default_episode_length = 500
     gym_id = "Hopper-v5"
+    observation_velocity_clip = 10.0  # Hopper-v5's observation: clip(qvel, -10, 10)
     # Always healthy: no termination and a constant alive bonus of 1, as in the baselines.
     gym_kwargs = {
         "terminate_when_unhealthy": False,
@@ -161,6 +212,20 @@ class SlimHumanoidEnv(LocomotionEnv):
         "include_cfrc_ext_in_observation": False,
     }
     healthy_z_range = (1.0, 2.0)  # Humanoid-v5's default: alive bonus 5 while 1 < z < 2
+
+    def x_positions(self, states):
+        """Humanoid-v5's forward velocity is that of the centre of mass: forward kinematics per state."""
+        model = self.base.model
+        if not hasattr(self, "_kinematics_data"):
+            self._kinematics_data = mujoco.MjData(model)
+        data, flat = self._kinematics_data, states.reshape(-1, states.shape[-1])
+        weights = model.body_mass / model.body_mass.sum()
+        centre = np.empty(len(flat))
+        for i, state in enumerate(flat):
+            mujoco.mj_setState(model, data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            mujoco.mj_kinematics(model, data)
+            centre[i] = weights @ data.xipos[:, 0]
+        return centre.reshape(states.shape[:-1])
 
     @staticmethod
     def reward(obs, action, next_obs):

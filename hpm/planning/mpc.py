@@ -15,7 +15,7 @@ import torch
 from hpm import envs
 from hpm.data.episodes import Episodes
 from hpm.planning.cem import optimize
-from hpm.planning.rollouts import ModelRollout, TrueRollout
+from hpm.planning.rollouts import ModelRollout, SimulatorRollout, TrueRollout
 from hpm.specs import CEMConfig
 
 # (obs (N, D), histories (N, K, d), log_factors (N, p), one generator per env)
@@ -59,10 +59,13 @@ def model_objective_factory(world, env_name: str, particles: int, rows_per_pass:
 
 
 def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> ObjectiveFactory:
+    """Planning in the true dynamics of each env's setting: pendulum's torch step, or the MuJoCo
+    envs' own simulators (batched `mujoco.rollout`, on as many threads as torch uses)."""
     cls = envs.env_class(env_name)
-    if not hasattr(cls, "true_step"):
-        raise ValueError(f"true_dynamics planning is available for pendulum only, not {env_name!r} (README: Methods)")
-    rollout = TrueRollout(cls.true_step, cls.reward, settings)
+    if hasattr(cls, "true_step"):
+        rollout = TrueRollout(cls.true_step, cls.reward, settings)
+    else:
+        rollout = SimulatorRollout([envs.make(env_name, s) for s in settings], cls.reward, torch.get_num_threads())
     return lambda obs, histories, log_factors, generators: (lambda actions: rollout.returns(obs, actions))
 
 

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
+import mujoco
+import mujoco.rollout
+import numpy as np
 import torch
 
 RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
@@ -92,3 +95,46 @@ class TrueRollout:
             total += self.reward_fn(state, actions[:, :, h], next_state)
             state = next_state
         return total
+
+
+class SimulatorRollout:
+    """Propagate each env's own MuJoCo simulator (its setting applied), every candidate of
+    every env in one `mujoco.rollout` call over `threads` MjData.
+
+    `batch` holds one locomotion env per planned env (hpm.envs.locomotion: simulator_states,
+    controls, observations). The state is rebuilt from the observation the planner gets;
+    each action is held for the env's frame_skip physics steps, as step() does. A candidate
+    whose simulation diverges (MuJoCo then resets it to the initial pose, and its "velocity"
+    would be the jump) is worth -inf: CEM ranks it last.
+    """
+
+    def __init__(self, batch, reward_fn: RewardFn, threads: int = 1):
+        self.batch, self.reward_fn = list(batch), reward_fn
+        self.frame_skip = self.batch[0].frame_skip
+        self.data = [mujoco.MjData(self.batch[0].base.model) for _ in range(max(1, threads))]
+
+    @torch.no_grad()
+    def returns(self, obs, actions, context=None, generators=None):
+        n, p, horizon, _ = actions.shape
+        observed = obs.detach().double().cpu().numpy()
+        plans = actions.detach().double().cpu().numpy()
+        start = np.concatenate([env.simulator_states(observed[i:i + 1]) for i, env in enumerate(self.batch)])
+        controls = np.stack([env.controls(plans[i]) for i, env in enumerate(self.batch)])  # (N, P, H, nu)
+        controls = np.repeat(controls.reshape(n * p, horizon, -1), self.frame_skip, axis=1)
+        models = [env.base.model for env in self.batch for _ in range(p)]
+        states, _ = mujoco.rollout.rollout(models, self.data, np.repeat(start, p, axis=0), controls)
+        # A reset shows in the state's time (column 0), which restarts from 0; from time 0 it
+        # should be (j + 1) timesteps after sub-step j.
+        timestep = self.batch[0].base.model.opt.timestep
+        expected = timestep * np.arange(1, states.shape[1] + 1)
+        diverged = (np.abs(states[..., 0] - expected) > timestep / 2).any(-1).reshape(n, p)
+        # The state after each env step, then the one before it (the start state first).
+        after = states[:, self.frame_skip - 1::self.frame_skip].reshape(n, p, horizon, -1)
+        before = np.concatenate([np.broadcast_to(start[:, None, None], (n, p, 1, start.shape[-1])),
+                                 after[:, :, :-1]], axis=2)
+        next_obs = torch.as_tensor(np.stack([env.observations(after[i], before[i]) for i, env in enumerate(self.batch)]))
+        first = obs.detach().double().cpu()[:, None, None].expand(n, p, 1, obs.shape[-1])
+        prev_obs = torch.cat([first, next_obs[:, :, :-1]], dim=2)
+        returns = self.reward_fn(prev_obs, actions.detach().double().cpu(), next_obs).sum(-1)
+        returns[torch.as_tensor(diverged)] = -torch.inf
+        return returns.to(dtype=obs.dtype, device=obs.device)

@@ -92,10 +92,29 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         if len(random):
             ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
             ax.legend(fontsize=7)
+        _keep_learned_methods_readable(ax, methods, means, low, high, random["mean"].to_numpy())
         ax.set_xticks(range(len(methods)), methods, rotation=45, ha="right", fontsize=7)
         ax.set_title(env)
         ax.set_ylabel("mean test return")
     return save(fig, stem)
+
+
+def _keep_learned_methods_readable(ax, methods, means, low, high, references) -> None:
+    """Where true_dynamics' interval dwarfs the learned methods' (HalfCheetah's quick planner
+    in the true simulator: returns in the thousands against tens), scale the axis to the learned
+    methods and random actions, and write true_dynamics' value on its clipped bar."""
+    if "true_dynamics" not in methods or len(methods) < 2:
+        return
+    i = methods.index("true_dynamics")
+    others = [j for j in range(len(methods)) if j != i]
+    lo = min(np.min(means[others] - low[others]), *references) if len(references) else np.min(means[others] - low[others])
+    hi = max(np.max(means[others] + high[others]), *references) if len(references) else np.max(means[others] + high[others])
+    span = max(hi - lo, 1e-9)
+    if means[i] - low[i] >= lo - 3 * span and means[i] + high[i] <= hi + 3 * span:
+        return
+    ax.set_ylim(lo - 0.15 * span, hi + 0.15 * span)
+    ax.text(i, hi + 0.1 * span, f"{means[i]:.0f}\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]\noff scale",
+            ha="center", va="top", fontsize=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
 
 
 def ablation_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
