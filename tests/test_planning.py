@@ -122,12 +122,16 @@ def test_simulator_rollout_gives_the_envs_own_steps(name):
     # Ant-v5's and Humanoid-v5's x-velocity lags a physics sub-step (hpm.envs.locomotion: observations)
     exact = name not in ("ant", "slim_humanoid")
     np.testing.assert_allclose(simulated[0].numpy(), returns, atol=1e-9 if exact else 0.02)
+    next_obs, diverged = rollout.next_observations(obs[None], plans[None])
+    np.testing.assert_allclose(next_obs[0, :, :, 1:], np.array(observed)[:, :, 1:], atol=1e-9)  # the states: exact
+    np.testing.assert_allclose(next_obs[0, :, :, 0], np.array(observed)[:, :, 0], atol=1e-9 if exact else 0.02)
+    assert not diverged.any()
     sim_env = envs.make(name, setting)
     start = sim_env.simulator_states(obs[None])
     np.testing.assert_allclose(sim_env.observations(start, start)[0, 1:], obs[1:], atol=1e-12)  # state <-> obs
 
 
-def test_simulator_rollout_ranks_diverging_candidates_last():
+def test_simulator_rollout_ranks_diverging_candidates_last_on_any_thread_count():
     from hpm.planning.rollouts import SimulatorRollout
 
     setting = {"mass": 0.2, "damping": 0.2}
@@ -135,6 +139,14 @@ def test_simulator_rollout_ranks_diverging_candidates_last():
     rollout = SimulatorRollout([envs.make("halfcheetah", setting)], envs.env_class("halfcheetah").reward)
     actions = torch.rand(1, 4, 5, 6, generator=torch.Generator().manual_seed(0)) * 2 - 1
     calm = rollout.returns(torch.tensor(obs)[None], actions)
+    two_threads = SimulatorRollout([envs.make("halfcheetah", setting)], envs.env_class("halfcheetah").reward, threads=2)
+    assert torch.equal(two_threads.returns(torch.tensor(obs)[None], actions), calm)  # one MjData per thread
+    pair = [envs.make("halfcheetah", setting), envs.make("halfcheetah", {"mass": 1.0, "damping": 1.0})]
+    both = torch.tensor(np.stack([obs, obs]))
+    at_once = SimulatorRollout(pair, envs.env_class("halfcheetah").reward).returns(both, actions.expand(2, -1, -1, -1))
+    one_env_per_call = SimulatorRollout(pair, envs.env_class("halfcheetah").reward, rollouts_per_call=4)
+    assert torch.equal(one_env_per_call.returns(both, actions.expand(2, -1, -1, -1)), at_once)
+    assert torch.equal(at_once[0], calm[0]) and not torch.equal(at_once[1], at_once[0])  # each env its own setting
     exploding = obs.copy()
     exploding[9:] = 1e4  # joint velocities no step survives: MuJoCo resets the simulation
     assert torch.isfinite(calm).all() and (rollout.returns(torch.tensor(exploding)[None], actions) == -torch.inf).all()

@@ -98,8 +98,10 @@ class TrueRollout:
 
 
 class SimulatorRollout:
-    """Propagate each env's own MuJoCo simulator (its setting applied), every candidate of
-    every env in one `mujoco.rollout` call over `threads` MjData.
+    """Propagate each env's own MuJoCo simulator (its setting applied): the candidates of a
+    group of envs in one `mujoco.rollout` call over `threads` MjData, at most
+    `rollouts_per_call` candidates per call (it bounds the memory of the states kept: the
+    paper's evaluation plans 190 envs x 200 candidates at once).
 
     `batch` holds one locomotion env per planned env (hpm.envs.locomotion: simulator_states,
     controls, observations). The state is rebuilt from the observation the planner gets;
@@ -108,33 +110,44 @@ class SimulatorRollout:
     would be the jump) is worth -inf: CEM ranks it last.
     """
 
-    def __init__(self, batch, reward_fn: RewardFn, threads: int = 1):
+    def __init__(self, batch, reward_fn: RewardFn, threads: int = 1, rollouts_per_call: int = 4000):
         self.batch, self.reward_fn = list(batch), reward_fn
         self.frame_skip = self.batch[0].frame_skip
         self.data = [mujoco.MjData(self.batch[0].base.model) for _ in range(max(1, threads))]
+        self.rollouts_per_call = rollouts_per_call
+
+    def next_observations(self, obs: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Observations (N, P, H, obs_dim) after each step of action sequences (N, P, H, A) from
+        observations (N, obs_dim), and which candidates diverged (N, P)."""
+        n, p, horizon, _ = actions.shape
+        group = max(1, self.rollouts_per_call // p)
+        observed, diverged = [], []
+        for first in range(0, n, group):
+            envs = self.batch[first:first + group]
+            start = np.concatenate([env.simulator_states(obs[first + i:first + i + 1]) for i, env in enumerate(envs)])
+            controls = np.stack([env.controls(actions[first + i]) for i, env in enumerate(envs)])  # (G, P, H, nu)
+            controls = np.repeat(controls.reshape(len(envs) * p, horizon, -1), self.frame_skip, axis=1)
+            models = [env.base.model for env in envs for _ in range(p)]
+            states, _ = mujoco.rollout.rollout(models, self.data, np.repeat(start, p, axis=0), controls)
+            # A reset shows in the state's time (column 0), which restarts from 0; from time 0 it
+            # should be (j + 1) timesteps after sub-step j.
+            timestep = envs[0].base.model.opt.timestep
+            expected = timestep * np.arange(1, states.shape[1] + 1)
+            diverged.append((np.abs(states[..., 0] - expected) > timestep / 2).any(-1).reshape(len(envs), p))
+            # The state after each env step, then the one before it (the start state first).
+            after = states[:, self.frame_skip - 1::self.frame_skip].reshape(len(envs), p, horizon, -1)
+            before = np.concatenate([np.broadcast_to(start[:, None, None], (len(envs), p, 1, start.shape[-1])),
+                                     after[:, :, :-1]], axis=2)
+            observed += [env.observations(after[i], before[i]) for i, env in enumerate(envs)]
+        return np.stack(observed), np.concatenate(diverged)
 
     @torch.no_grad()
     def returns(self, obs, actions, context=None, generators=None):
-        n, p, horizon, _ = actions.shape
-        observed = obs.detach().double().cpu().numpy()
-        plans = actions.detach().double().cpu().numpy()
-        start = np.concatenate([env.simulator_states(observed[i:i + 1]) for i, env in enumerate(self.batch)])
-        controls = np.stack([env.controls(plans[i]) for i, env in enumerate(self.batch)])  # (N, P, H, nu)
-        controls = np.repeat(controls.reshape(n * p, horizon, -1), self.frame_skip, axis=1)
-        models = [env.base.model for env in self.batch for _ in range(p)]
-        states, _ = mujoco.rollout.rollout(models, self.data, np.repeat(start, p, axis=0), controls)
-        # A reset shows in the state's time (column 0), which restarts from 0; from time 0 it
-        # should be (j + 1) timesteps after sub-step j.
-        timestep = self.batch[0].base.model.opt.timestep
-        expected = timestep * np.arange(1, states.shape[1] + 1)
-        diverged = (np.abs(states[..., 0] - expected) > timestep / 2).any(-1).reshape(n, p)
-        # The state after each env step, then the one before it (the start state first).
-        after = states[:, self.frame_skip - 1::self.frame_skip].reshape(n, p, horizon, -1)
-        before = np.concatenate([np.broadcast_to(start[:, None, None], (n, p, 1, start.shape[-1])),
-                                 after[:, :, :-1]], axis=2)
-        next_obs = torch.as_tensor(np.stack([env.observations(after[i], before[i]) for i, env in enumerate(self.batch)]))
+        n, p = actions.shape[:2]
+        plans = actions.detach().double().cpu()
+        next_obs, diverged = self.next_observations(obs.detach().double().cpu().numpy(), plans.numpy())
+        next_obs = torch.as_tensor(next_obs)
         first = obs.detach().double().cpu()[:, None, None].expand(n, p, 1, obs.shape[-1])
-        prev_obs = torch.cat([first, next_obs[:, :, :-1]], dim=2)
-        returns = self.reward_fn(prev_obs, actions.detach().double().cpu(), next_obs).sum(-1)
+        returns = self.reward_fn(torch.cat([first, next_obs[:, :, :-1]], dim=2), plans, next_obs).sum(-1)
         returns[torch.as_tensor(diverged)] = -torch.inf
         return returns.to(dtype=obs.dtype, device=obs.device)

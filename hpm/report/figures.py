@@ -103,18 +103,24 @@ def _keep_learned_methods_readable(ax, methods, means, low, high, references) ->
     """Where true_dynamics' interval dwarfs the learned methods' (HalfCheetah's quick planner
     in the true simulator: returns in the thousands against tens), scale the axis to the learned
     methods and random actions, and write true_dynamics' value on its clipped bar."""
-    if "true_dynamics" not in methods or len(methods) < 2:
+    if "true_dynamics" not in methods:
         return
     i = methods.index("true_dynamics")
-    others = [j for j in range(len(methods)) if j != i]
-    lo = min(np.min(means[others] - low[others]), *references) if len(references) else np.min(means[others] - low[others])
-    hi = max(np.max(means[others] + high[others]), *references) if len(references) else np.max(means[others] + high[others])
-    span = max(hi - lo, 1e-9)
+    others = [j for j in range(len(methods)) if j != i and np.isfinite(means[j])]
+    if not others or not np.isfinite(means[i]):
+        return
+    ends = np.concatenate([means[others] - low[others], means[others] + high[others], np.asarray(references, float)])
+    ends = ends[np.isfinite(ends)]
+    lo, hi = ends.min(), ends.max()
+    span = hi - lo if hi - lo > 1e-6 * max(1.0, abs(hi)) else max(1.0, abs(hi))
     if means[i] - low[i] >= lo - 3 * span and means[i] + high[i] <= hi + 3 * span:
         return
     ax.set_ylim(lo - 0.15 * span, hi + 0.15 * span)
-    ax.text(i, hi + 0.1 * span, f"{means[i]:.0f}\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]\noff scale",
-            ha="center", va="top", fontsize=6, bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
+    above = means[i] > hi
+    ax.text(i, hi + 0.1 * span if above else lo - 0.1 * span,
+            f"{means[i]:.0f}\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]\noff scale",
+            ha="center", va="top" if above else "bottom", fontsize=6,
+            bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
 
 
 def ablation_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
