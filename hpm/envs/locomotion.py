@@ -87,7 +87,8 @@ class LocomotionEnv(PerturbedEnv):
     def frame_skip(self) -> int:
         return self.base.frame_skip
 
-    def _check_state_layout(self) -> None:
+    def check_simulator_state_layout(self) -> None:
+        """Refuse a model whose full physics state holds more than [time, qpos, qvel]."""
         model = self.base.model
         if mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS) != 1 + model.nq + model.nv:
             raise RuntimeError(f"{self.name}: the full physics state is more than [time, qpos, qvel]")
@@ -103,7 +104,6 @@ class LocomotionEnv(PerturbedEnv):
         observation leaves out are set to 0: on the flat, unbounded floor the dynamics do not
         depend on them. Hopper's observation clips velocities to +-10, so there the state is
         that of the clipped observation."""
-        self._check_state_layout()
         model, hidden = self.base.model, self._hidden_positions
         shown = model.nq - hidden
         states = np.zeros((len(obs), 1 + model.nq + model.nv))

@@ -16,6 +16,13 @@ import torch
 RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
 
 
+def env_slices(n: int, rows_per_env: int, max_rows: int) -> list[slice]:
+    """Consecutive groups of the N envs with at most `max_rows` rows each, one env at least
+    (0: all envs at once): what bounds one pass's memory and keeps it in cache."""
+    group = n if max_rows <= 0 else max(1, max_rows // rows_per_env)
+    return [slice(i, i + group) for i in range(0, n, group)]
+
+
 class ModelRollout:
     """Propagate particles through a learned ensemble; particle r uses member r mod E.
 
@@ -48,11 +55,9 @@ class ModelRollout:
         """Mean return over particles (N, P) of action sequences (N, P, H, A); the mean
         prediction when no generators are given."""
         n, p = actions.shape[:2]
-        group = n if self.rows_per_pass <= 0 else max(1, self.rows_per_pass // (p * self.particles))
         return torch.cat([
-            self._group_returns(obs[i:i + group], actions[i:i + group], context[i:i + group],
-                                None if generators is None else generators[i:i + group])
-            for i in range(0, n, group)
+            self._group_returns(obs[g], actions[g], context[g], None if generators is None else generators[g])
+            for g in env_slices(n, p * self.particles, self.rows_per_pass)
         ])
 
     def _group_returns(self, obs, actions, context, generators):
@@ -112,6 +117,8 @@ class SimulatorRollout:
 
     def __init__(self, batch, reward_fn: RewardFn, threads: int = 1, rollouts_per_call: int = 4000):
         self.batch, self.reward_fn = list(batch), reward_fn
+        for env in self.batch:
+            env.check_simulator_state_layout()  # once, before planning, not per call
         self.frame_skip = self.batch[0].frame_skip
         self.data = [mujoco.MjData(self.batch[0].base.model) for _ in range(max(1, threads))]
         self.rollouts_per_call = rollouts_per_call
@@ -120,12 +127,11 @@ class SimulatorRollout:
         """Observations (N, P, H, obs_dim) after each step of action sequences (N, P, H, A) from
         observations (N, obs_dim), and which candidates diverged (N, P)."""
         n, p, horizon, _ = actions.shape
-        group = max(1, self.rollouts_per_call // p)
         observed, diverged = [], []
-        for first in range(0, n, group):
-            envs = self.batch[first:first + group]
-            start = np.concatenate([env.simulator_states(obs[first + i:first + i + 1]) for i, env in enumerate(envs)])
-            controls = np.stack([env.controls(actions[first + i]) for i, env in enumerate(envs)])  # (G, P, H, nu)
+        for g in env_slices(n, p, self.rollouts_per_call):
+            envs = self.batch[g]
+            start = np.concatenate([env.simulator_states(o[None]) for env, o in zip(envs, obs[g])])
+            controls = np.stack([env.controls(a) for env, a in zip(envs, actions[g])])  # (G, P, H, nu)
             controls = np.repeat(controls.reshape(len(envs) * p, horizon, -1), self.frame_skip, axis=1)
             models = [env.base.model for env in envs for _ in range(p)]
             states, _ = mujoco.rollout.rollout(models, self.data, np.repeat(start, p, axis=0), controls)
