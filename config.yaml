@@ -87,6 +87,9 @@ planner:                # CEM as in all three baselines
   particles: 20         # 4 per ensemble member
   rows_per_pass: 4000   # rows of one model pass (envs are grouped); on this CPU one env per
                         # pass (200 x 20 rows) is fastest; 0: all envs at once, for a GPU
+  precision: float32    # the planner model's number format: float32, bfloat16 (refused where the
+                        # CPU or GPU has no native bfloat16), or auto (bfloat16 where native);
+                        # training always fits in float32 (docs/performance.md)
 
 evaluation:
   episodes_per_setting: 10        # MPC episodes per setting (the baselines: 10)

@@ -9,6 +9,8 @@ import sys
 
 from hpm.settings import parse_setting_id
 
+PRECISION_HELP = "the planner model's number format: auto, float32 or bfloat16 (config key 'planner.precision')"
+
 
 def _collect(args: argparse.Namespace) -> None:
     from hpm.data.episodes import collect_random_episodes
@@ -32,8 +34,9 @@ def _train(args: argparse.Namespace) -> None:
     from hpm.training.loop import train
 
     config = TrainConfig.from_dict(json.loads(args.spec))
+    device = resolve_device(args.device)
     train(config, [Episodes.load(path) for path in args.data], args.run_dir, threads=args.threads,
-          device=resolve_device(args.device))
+          device=device, planner_dtype=_planner_dtype(args, device))
 
 
 def _returns(args: argparse.Namespace) -> None:
@@ -47,9 +50,20 @@ def _returns(args: argparse.Namespace) -> None:
     torch.set_num_threads(args.threads)
     spec = json.loads(args.spec)
     spec["planner"] = CEMConfig(**spec["planner"])
+    device = resolve_device(args.device)
+    dtype = _planner_dtype(args, device)
     world = load_world(args.model, args.fingerprint)[0] if args.model else None
-    table = evaluate_returns(world=world, device=resolve_device(args.device), **spec)
+    table = evaluate_returns(world=world, device=device, planner_dtype=dtype, **spec)
     _write_csv(table, args.out)
+
+
+def _planner_dtype(args: argparse.Namespace, device):
+    """The planner's dtype from --precision on `device`, said in the job's log."""
+    from hpm.precision import precision_name, resolve_precision
+
+    dtype = resolve_precision(args.precision, device)
+    print(f"planner precision: {precision_name(dtype)} (asked: {args.precision}, device: {device})")
+    return dtype
 
 
 def _model_on_heldout_data(args: argparse.Namespace):
@@ -166,6 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--run-dir", required=True)
     train.add_argument("--threads", type=int, default=1)
     train.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
+    train.add_argument("--precision", default="float32", help=PRECISION_HELP)
     train.set_defaults(run=_train)
 
     returns = stages.add_parser("returns", help="MPC episodes in the evaluation settings")
@@ -173,6 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     returns.add_argument("--model", help="trained model.pt; omit to plan in the true dynamics")
     returns.add_argument("--fingerprint", help="refuse a model whose training config has another fingerprint")
     returns.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
+    returns.add_argument("--precision", default="float32", help=PRECISION_HELP)
     returns.add_argument("--out", required=True)
     returns.add_argument("--threads", type=int, default=1)
     returns.set_defaults(run=_returns)

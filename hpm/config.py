@@ -13,7 +13,7 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
-from hpm import catalog
+from hpm import catalog, precision
 
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -54,6 +54,10 @@ def _check_relations(config: Mapping[str, Any]) -> None:
     if planner["elites"] > planner["population"]:
         raise ConfigError(f"invalid config: config key 'planner.elites': {planner['elites']} exceeds "
                           f"planner.population {planner['population']}")
+    try:
+        precision.check_precision_config(planner["precision"], config["device"])
+    except ValueError as error:
+        raise ConfigError(f"invalid config: {error}") from None
     if planner["particles"] % model["ensemble_size"]:
         raise ConfigError(f"invalid config: config key 'planner.particles': {planner['particles']} is not a multiple "
                           f"of model.ensemble_size {model['ensemble_size']}")

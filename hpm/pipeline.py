@@ -71,6 +71,7 @@ def eval_dir(env: str, method: str, seed: int) -> str:
 def _model_and_planner(config: Mapping) -> dict[str, Any]:
     model = dict(config["model"])
     planner = dict(config["planner"])
+    planner.pop("precision")  # how, not what: a job option (--precision), like `device`
     return {
         "history_length": model.pop("history_length"),
         "dynamics": model,

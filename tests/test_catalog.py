@@ -10,6 +10,7 @@ import yaml
 
 from hpm import catalog, envs
 from hpm.device import DEVICE_CHOICES
+from hpm.precision import PRECISION_CHOICES
 from hpm.envs.pendulum import PendulumEnv
 from hpm.methods import METHOD_KINDS
 from hpm.methods.reference import Oracle
@@ -61,6 +62,7 @@ def test_schema_names_the_catalogs_envs_kinds_and_options_and_the_devices():
     options = {option for kind in catalog.KINDS.values() for option in kind.options}
     assert set(entry) - {"kind", "envs"} == options
     assert schema["properties"]["device"]["enum"] == list(DEVICE_CHOICES)  # what resolve_device accepts
+    assert schema["properties"]["planner"]["properties"]["precision"]["enum"] == list(PRECISION_CHOICES)
 
 
 def test_workflow_parses_and_plans_without_torch(tmp_path):

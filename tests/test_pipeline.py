@@ -13,7 +13,8 @@ import pytest
 import hpm.pipeline as pipeline
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
-from workflow_runs import REPO, SMOKE, snakemake
+from hpm import precision
+from workflow_runs import REPO, SMOKE, slice_configs, snakemake
 
 pytestmark = pytest.mark.pipeline
 
@@ -88,6 +89,18 @@ def test_smoke_run_clusters_every_learned_context(smoke_run):
     assert (scores.loc[scores["method"] == "oracle", "ari"] == 1.0).all()
     pca = pd.read_csv(smoke_run / "results/eval/pendulum/hpm/seed0/pca.csv")
     assert {"pc1", "pc2", "setting", "split"} <= set(pca.columns) and pca[["pc1", "pc2"]].notna().all().all()
+
+
+@pytest.mark.skipif(precision.cpu_bfloat16_problem(precision.cpu_flags()) is not None,
+                    reason="this CPU has no native bfloat16 (amx_bf16 or avx512_bf16)")
+def test_smoke_slice_plans_in_bfloat16(tmp_path):
+    """The smoke preset's pendulum HPM run with planner.precision: bfloat16, where the CPU has it."""
+    configs = slice_configs(tmp_path, envs=["pendulum"], methods=["hpm"], planner={"precision": "bfloat16"})
+    snakemake(tmp_path / "run", "-j2", "all", configfiles=configs)
+    returns = pd.read_csv(tmp_path / "run/results/eval/pendulum/hpm/seed0/returns.csv")
+    assert set(returns["planner_precision"]) == {"bfloat16"} and returns["return"].notna().all()
+    log = pd.read_csv(tmp_path / "run/results/runs/pendulum/hpm/seed0/log.csv")
+    assert log["planner_precision"].iloc[-1] == "bfloat16"
 
 
 def test_single_setting_reruns_alone(smoke_run):

@@ -10,6 +10,7 @@ import torch
 
 from hpm import envs
 from hpm.planning.mpc import MPC, model_objective_factory, run_episodes, true_objective_factory
+from hpm.precision import precision_name
 from hpm.seeding import derive_seed
 from hpm.settings import setting_id
 from hpm.specs import CEMConfig
@@ -18,10 +19,11 @@ from hpm.specs import CEMConfig
 def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],
                      episodes_per_setting: int, episode_length: int, planner: CEMConfig, history_length: int,
                      world=None, particles: int = 20, rows_per_pass: int = 0,
-                     device: torch.device | str = "cpu") -> pd.DataFrame:
-    """One row per episode: env, method, seed, split, setting, episode, return.
+                     device: torch.device | str = "cpu", planner_dtype: torch.dtype = torch.float32) -> pd.DataFrame:
+    """One row per episode: env, method, seed, split, setting, episode, return, planner_precision.
 
-    `world` is a trained WorldModel, or None to plan in the true dynamics; planning runs on `device`.
+    `world` is a trained WorldModel, or None to plan in the true dynamics; planning runs on
+    `device`, the model's MLP in `planner_dtype` (the simulator's precision is its own).
     """
     jobs = [(split, s, k) for split, settings in splits.items() for s in settings for k in range(episodes_per_setting)]
     settings = [s for _, s, _ in jobs]
@@ -32,12 +34,13 @@ def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, spli
         act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
     else:
         world = world.to(device)
-        factory = model_objective_factory(world, env_name, particles, rows_per_pass)
+        factory = model_objective_factory(world, env_name, particles, rows_per_pass, planner_dtype)
         act_dim = world.dims.act_dim
     policy = MPC(factory, planner, act_dim, device)
     episodes = run_episodes(env_name, settings, episode_length, policy, seeds, history_length)
+    precision = "simulator" if world is None else precision_name(planner_dtype)
     return pd.DataFrame([
         {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
-         "return": float(e.rewards.sum())}
+         "return": float(e.rewards.sum()), "planner_precision": precision}
         for (split, s, k), e in zip(jobs, episodes)
     ])

@@ -7,6 +7,8 @@ over all data at each fit, so a checkpoint carries them.
 
 from __future__ import annotations
 
+import copy
+
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -58,6 +60,21 @@ class DynamicsModel(nn.Module):
     def ensemble_size(self) -> int:
         return self.config.ensemble_size
 
+    def for_planning(self, dtype: torch.dtype) -> "DynamicsModel":
+        """This model for the planner in `dtype`: itself for float32, else a frozen copy whose
+        MLP weights are cast once (not per call). Only the MLP runs in `dtype`: inputs are
+        normalised in float32 and cast, outputs cast back, so the log-variance bounds, the
+        sampling, the states and the rewards stay float32."""
+        if dtype == torch.float32:
+            return self
+        planning = copy.deepcopy(self).eval().requires_grad_(False)
+        planning.net.to(dtype)
+        return planning
+
+    def _net(self, x: torch.Tensor) -> torch.Tensor:
+        dtype = self.net.layers[0].weight.dtype
+        return self.net(x) if x.dtype == dtype else self.net(x.to(dtype)).to(x.dtype)
+
     def fit_normalizers(self, observations: torch.Tensor, next_observations: torch.Tensor) -> None:
         self.obs_normalizer.fit(observations)
         self.delta_normalizer.fit(next_observations - observations)
@@ -72,7 +89,7 @@ class DynamicsModel(nn.Module):
 
     def head_outputs(self, obs: torch.Tensor, action: torch.Tensor, z: torch.Tensor):
         """Every head's mean and log-variance (E, B, heads, obs_dim), from the trunk's z (no head weights)."""
-        out = self.net(torch.cat([self.obs_normalizer.normalize(obs), action, z], dim=-1))
+        out = self._net(torch.cat([self.obs_normalizer.normalize(obs), action, z], dim=-1))
         return self._heads_output(out.unflatten(-1, (self.heads, self.out_per_head)))
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor, context: torch.Tensor):
@@ -83,7 +100,7 @@ class DynamicsModel(nn.Module):
             mean = (mean * head_weights[..., None]).sum(-2)
             return mean, None if logvar is None else (logvar * head_weights[..., None]).sum(-2)
         x = torch.cat([self.obs_normalizer.normalize(obs), action, context], dim=-1)
-        return self._heads_output(self.net(x))
+        return self._heads_output(self._net(x))
 
     def normalized_target(self, obs: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
         return self.delta_normalizer.normalize(next_obs - obs)

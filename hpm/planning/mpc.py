@@ -47,9 +47,11 @@ class MPC:
         return solution[:, 0].cpu()
 
 
-def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0) -> ObjectiveFactory:
+def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0,
+                            dtype: torch.dtype = torch.float32) -> ObjectiveFactory:
+    """The CEM objective in the learned model, its MLP in `dtype` (hpm.precision)."""
     reward_fn = envs.env_class(env_name).reward
-    rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass)
+    rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass, dtype)
 
     def factory(obs, histories, log_factors, generators):
         z = world.online_context(obs, histories, log_factors)

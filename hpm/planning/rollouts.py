@@ -30,13 +30,15 @@ class ModelRollout:
     Env i's sampling noise comes from generators[i], so its returns do not depend on which
     other envs are planned with it. `rows_per_pass` (0: all at once) bounds the rows of one
     forward pass by splitting the envs into groups: on a CPU, activations that fit in cache
-    run faster than one huge pass.
+    run faster than one huge pass. `dtype` is the number format of the model's MLP (a
+    bfloat16 copy is made here, once per rollout, i.e. once per loaded or refitted model).
     """
 
-    def __init__(self, dynamics, reward_fn: RewardFn, particles: int, rows_per_pass: int = 0):
+    def __init__(self, dynamics, reward_fn: RewardFn, particles: int, rows_per_pass: int = 0,
+                 dtype: torch.dtype = torch.float32):
         if particles % dynamics.ensemble_size:
             raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size ({dynamics.ensemble_size})")
-        self.dynamics, self.reward_fn, self.particles = dynamics, reward_fn, particles
+        self.dynamics, self.reward_fn, self.particles = dynamics.for_planning(dtype), reward_fn, particles
         self.rows_per_pass = rows_per_pass
 
     def _to_members(self, x: torch.Tensor) -> torch.Tensor:

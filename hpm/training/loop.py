@@ -24,6 +24,7 @@ from hpm.io import atomic_path
 from hpm.methods import Batch, Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory, run_episodes
+from hpm.precision import precision_name
 from hpm.seeding import derive_seed
 from hpm.specs import TrainConfig
 
@@ -104,11 +105,12 @@ def _episodes_to_state(episodes: Sequence[Episodes]) -> list[dict[str, Any]]:
 
 
 def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | Path, threads: int = 1,
-          device: torch.device | str = "cpu") -> WorldModel:
+          device: torch.device | str = "cpu", planner_dtype: torch.dtype = torch.float32) -> WorldModel:
     """Train one (env, method, seed) on `device`; writes run_dir/model.pt and run_dir/log.csv.
 
-    The device is not part of the config's fingerprint: a run checkpointed on a GPU may resume
-    on a CPU (README: what is deterministic where)."""
+    The device and the planner's number format (`planner_dtype`, for the MPC episodes it
+    collects; fitting is always float32) are not part of the config's fingerprint: a run
+    checkpointed on a GPU may resume on a CPU (docs/reliability.md). log.csv records the format."""
     torch.set_num_threads(threads)
     device = torch.device(device)
     run_dir = Path(run_dir)
@@ -144,8 +146,8 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
             chosen = rng.integers(len(config.train_settings), size=config.episodes_per_iteration)
             settings = [config.train_settings[i] for i in chosen]
             seeds = [int(s) for s in rng.integers(2**31, size=len(settings))]
-            policy = MPC(model_objective_factory(world, config.env, config.particles, config.rows_per_pass),
-                         config.planner, act_dim, device)
+            policy = MPC(model_objective_factory(world, config.env, config.particles, config.rows_per_pass,
+                                                 planner_dtype), config.planner, act_dim, device)
             new = run_episodes(config.env, settings, config.episode_length, policy, seeds, config.history_length,
                                split="train-mpc")
             collected.extend(new)
@@ -155,6 +157,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                                                     config.seed, iteration))
         losses = fit(world, optimizer, data, config, fit_rng, iteration)
         log_rows.append({"iteration": iteration, "transitions": len(data), "train_return": train_return, **losses,
+                         "planner_precision": precision_name(planner_dtype) if iteration > 0 else "",
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
         _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,

@@ -15,6 +15,8 @@ rule returns:
             if input.model
             else ""
         ),
+        device=config["device"],
+        precision=config["planner"]["precision"],
     log:
         "results/logs/returns/{env}/{method}/seed{seed}.log",
     benchmark:
@@ -25,7 +27,7 @@ rule returns:
         runtime=12 * 60,
     shell:
         "{PYTHON} -m hpm returns --spec '{params.spec}' {params.model}"
-        " --out {output} --threads {threads} --device {config[device]} > {log} 2>&1"
+        " --out {output} --threads {threads} --device {params.device} --precision {params.precision} > {log} 2>&1"
 
 
 rule prediction:

@@ -10,6 +10,8 @@ rule train:
     params:
         spec=lambda w: pipeline.as_json(pipeline.train_spec(config, w.env, w.method, int(w.seed))),
         run_dir=lambda w: pipeline.run_dir(w.env, w.method, w.seed),
+        device=config["device"],
+        precision=config["planner"]["precision"],
     log:
         "results/logs/train/{env}/{method}/seed{seed}.log",
     benchmark:
@@ -20,4 +22,4 @@ rule train:
         runtime=24 * 60,
     shell:
         "{PYTHON} -m hpm train --spec '{params.spec}' --data {input.data}"
-        " --run-dir {params.run_dir} --threads {threads} --device {config[device]} > {log} 2>&1"
+        " --run-dir {params.run_dir} --threads {threads} --device {params.device} --precision {params.precision} > {log} 2>&1"

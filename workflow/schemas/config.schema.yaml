@@ -150,7 +150,7 @@ properties:
   planner:
     type: object
     additionalProperties: false
-    required: [horizon, population, elites, iterations, alpha, init_var, particles, rows_per_pass]
+    required: [horizon, population, elites, iterations, alpha, init_var, particles, rows_per_pass, precision]
     properties:
       horizon: {$ref: "#/$defs/positive_int"}
       population: {$ref: "#/$defs/positive_int"}
@@ -163,6 +163,9 @@ properties:
         description: bound on the rows of one model forward pass (envs are grouped); 0 for no bound
         type: integer
         minimum: 0
+      precision:
+        description: the planner model's number format; auto is bfloat16 where the device computes it natively
+        enum: [auto, float32, bfloat16]
   evaluation:
     type: object
     additionalProperties: false
