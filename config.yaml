@@ -43,7 +43,7 @@ method_table:
   oracle: {kind: oracle}                # z = log of the true scale factors
   context: {kind: context, context_dim: 10}  # encoder trained by the prediction loss alone
   true_dynamics: {kind: true_dynamics}  # plans in the true simulator (torch for pendulum, MuJoCo otherwise)
-  cadm: {kind: cadm}                    # + backward model (baselines.md)
+  cadm: {kind: cadm}                    # + backward model (docs/upstream.md)
   tmcl: {kind: tmcl}                    # 3 heads, winner-takes-all, no adaptation
   ria: {kind: ria}                      # relational intervention among z
   hpm: {kind: hpm, top_k: 3}            # the paper's method, k = 3 (section 4.1)
@@ -54,7 +54,7 @@ method_table:
   hpm_k5: {kind: hpm, top_k: 5, envs: [pendulum]}
   hpm_euclidean: {kind: hpm, similarity: euclidean, envs: [pendulum, halfcheetah]}
 
-model:                  # baselines.md: 4 x 200 swish, probabilistic ensemble of 5
+model:                  # docs/upstream.md: 4 x 200 swish, probabilistic ensemble of 5
   hidden: 200
   layers: 4
   ensemble_size: 5

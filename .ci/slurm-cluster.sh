@@ -9,7 +9,7 @@
 # (srun inside a job reads only the default path); a config already there is left alone and
 # the cluster is not started. No slurmdbd: without
 # accounting, Snakemake's plugin must poll squeue (MinJobAge keeps finished jobs visible to it,
-# pitfalls.md), and every finished job is written to STATE_DIR/jobcomp.log, which the test reads
+# docs/reliability.md, "Known traps"), and every finished job is written to STATE_DIR/jobcomp.log, which the test reads
 # to prove that the jobs ran under Slurm. Exit 3: Slurm cannot be started here (reason on stderr).
 set -euo pipefail
 

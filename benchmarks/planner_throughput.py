@@ -1,11 +1,14 @@
 """Planner throughput at the paper's settings, batched over N environments.
 
     python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2] [--device cuda]
+        [--precision float32 bfloat16]
 
 For each N (fastest of --steps planner steps): environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
 5 iterations, 20 particles over an ensemble of 5, 4 x 200 swish model, z of size 10), the
 time spent inside the model's forward passes, their achieved FLOP rate, and that rate as a
-fraction of a dense float32 matmul's rate measured in the same run, on the same device. The
+fraction of a dense matmul's rate in the same number format (planner.precision: the model's
+MLP in float32 or bfloat16), measured in the same run, on the same device. The CPU's model
+and its bfloat16 flags are printed first: without them torch emulates bfloat16. The
 model is untrained: throughput does not depend on its weights. On a GPU each model call is
 bracketed by a synchronisation, so that its time is the kernels' and not their launch.
 """
@@ -18,7 +21,7 @@ import time
 import numpy as np
 import torch
 
-from hpm import envs
+from hpm import envs, precision
 from hpm.device import resolve_device
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
@@ -32,11 +35,11 @@ def synchronize(device: torch.device) -> None:
 
 
 def matmul_rate(n: int = 2048, repeats: int = 5, rounds: int = 5,
-                device: torch.device = torch.device("cpu")) -> float:
-    """FLOP rate of an n x n float32 matmul: the fastest of `rounds` averages over `repeats`
+                device: torch.device = torch.device("cpu"), dtype: torch.dtype = torch.float32) -> float:
+    """FLOP rate of an n x n matmul in `dtype`: the fastest of `rounds` averages over `repeats`
     products. The fastest, like the planner's fastest step: on a shared machine the slower
     rounds measure the neighbours, and a low reference would flatter the fractions."""
-    a, b = torch.randn(n, n, device=device), torch.randn(n, n, device=device)
+    a, b = torch.randn(n, n, device=device, dtype=dtype), torch.randn(n, n, device=device, dtype=dtype)
     a @ b
     best = float("inf")
     for _ in range(rounds):
@@ -69,22 +72,40 @@ def main() -> None:
     parser.add_argument("--rows-per-pass", type=int, default=0, help="rows of one model pass (0: all envs at once)")
     parser.add_argument("--device", default="cpu", help="cpu, cuda, or auto (the config's device values)")
     parser.add_argument("--matmul-size", type=int, default=2048, help="n of the n x n reference matmul")
+    parser.add_argument("--precision", nargs="+", default=["float32"], choices=["float32", "bfloat16"],
+                        help="the planner model's number formats to time (bfloat16 runs emulated, and slowly, "
+                             "on a CPU without native bfloat16)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     device = resolve_device(args.device)
+    flags = precision.cpu_flags()
+    print(f"cpu: {cpu_model()}; bfloat16 flags: {' '.join(sorted(set(precision.NATIVE_BFLOAT16_FLAGS) & flags)) or 'none'}"
+          f"; torch {torch.__version__}, capability {torch.backends.cpu.get_cpu_capability()}")
+    for name in args.precision:
+        dtype = getattr(torch, name)
+        measure(args, device, dtype)
+
+
+def cpu_model() -> str:
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return "unknown"
+
+
+def measure(args, device: torch.device, dtype: torch.dtype) -> None:
     cem, particles = CEMConfig(), 20
     cls = envs.env_class(args.env)
     env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10}, DynamicsConfig())
     world.to(device).eval()
-    peak = matmul_rate(args.matmul_size, device=device)
+    peak = matmul_rate(args.matmul_size, device=device, dtype=dtype)
     print(f"env {args.env}, device {device}, threads {args.threads}, rows per pass {args.rows_per_pass or 'all'}, "
-          f"dense {args.matmul_size}^2 float32 matmul: {peak / 1e9:.1f} GFLOP/s")
+          f"precision {precision.precision_name(dtype)}, dense {args.matmul_size}^2 matmul in it: {peak / 1e9:.1f} GFLOP/s")
     print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} {'overhead':>9}")
     for n in args.batches:
         model_time = [0.0]
-        forward = world.dynamics.predict_next
 
         def timed(*a, **k):
             synchronize(device)
@@ -94,8 +115,11 @@ def main() -> None:
             model_time[0] += time.perf_counter() - start
             return out
 
-        world.dynamics.predict_next = timed
-        mpc = MPC(model_objective_factory(world, args.env, particles, args.rows_per_pass), cem, act_dim, device)
+        factory = model_objective_factory(world, args.env, particles, args.rows_per_pass, dtype)
+        planning = factory.rollout.dynamics  # the model the planner calls (a bfloat16 copy, or the model itself)
+        forward = planning.predict_next
+        planning.predict_next = timed
+        mpc = MPC(factory, cem, act_dim, device)
         mpc.reset(list(range(n)))
         obs = torch.as_tensor(np.stack([env.reset(seed=i)[0] for i in range(n)]), dtype=torch.float32)
         histories = torch.zeros(n, 10, obs_dim + act_dim)
@@ -107,7 +131,7 @@ def main() -> None:
             start = time.perf_counter()
             mpc.act(obs, histories, log_factors)
             timings.append((time.perf_counter() - start, model_time[0]))
-        world.dynamics.predict_next = forward
+        planning.predict_next = forward
         elapsed, in_model = min(timings)
         flops = forward_flops(world, n * cem.population * particles) * cem.iterations * cem.horizon
         rate = flops / in_model

@@ -40,7 +40,7 @@ class MethodKind:
         object.__setattr__(self, "options", MappingProxyType(dict(self.options)))  # read-only: classes share it
 
 
-# The context encoder's options (baselines.md: 256-128-64 ReLU -> 10).
+# The context encoder's options (docs/upstream.md, "Models": 256-128-64 ReLU -> 10).
 _ENCODER = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
 _CADM = {**_ENCODER, "backward_weight": 0.5}
 
@@ -76,6 +76,10 @@ KINDS: dict[str, MethodKind] = {
         "warmup_iterations": 3,  # iterations in which every head learns every segment
     }),
 }
+
+
+# The method-table entries the paper compares (Table 3, Figure 3), in its tables' order.
+PAPER_METHODS = ("tmcl", "cadm", "ria", "hpm")
 
 
 def method_kind(kind: str) -> MethodKind:

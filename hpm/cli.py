@@ -51,7 +51,11 @@ def _returns(args: argparse.Namespace) -> None:
     spec = json.loads(args.spec)
     spec["planner"] = CEMConfig(**spec["planner"])
     device = resolve_device(args.device)
-    dtype = _planner_dtype(args, device)
+    if args.model:
+        dtype = _planner_dtype(args, device)
+    else:  # true_dynamics: no learned model, nothing to resolve
+        dtype = torch.float32
+        print("planner precision: simulator (no learned model)")
     world = load_world(args.model, args.fingerprint)[0] if args.model else None
     table = evaluate_returns(world=world, device=device, planner_dtype=dtype, **spec)
     _write_csv(table, args.out)
@@ -102,7 +106,10 @@ def _clustering(args: argparse.Namespace) -> None:
 
     from hpm.evaluation.clustering import evaluate_clustering
 
-    scores, coordinates = evaluate_clustering(pd.read_csv(args.embeddings), seed=args.seed)
+    try:
+        scores, coordinates = evaluate_clustering(pd.read_csv(args.embeddings), seed=args.seed)
+    except ValueError as error:
+        raise ValueError(f"{args.embeddings}: {error}") from error
     _write_csv(coordinates, args.pca_out)
     _write_csv(scores, args.out)  # last: the rule's first output appears only when both are written
 
@@ -211,7 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
                        ("pca", "pca.csv"), ("logs", "training log.csv")):
         report.add_argument(f"--{name}", nargs="+", required=True, help=f"every run's {what}")
     report.add_argument("--random-data", nargs="*", default=[], help="test-split data: random-action returns")
-    report.add_argument("--envs", nargs="+", required=True, help="envs that get a PCA figure")
+    report.add_argument("--envs", nargs="*", default=[], help="envs that get a PCA figure (each needs embeddings)")
     report.add_argument("--tables", required=True, help="output folder for tables")
     report.add_argument("--figures", required=True, help="output folder for figures")
     report.set_defaults(run=_report)

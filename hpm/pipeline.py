@@ -60,6 +60,12 @@ def runs(config: Mapping):
                     yield env, method, seed
 
 
+def embedded_envs(config: Mapping) -> list[str]:
+    """The envs where one of the paper's methods runs and learns a z: they get a PCA figure (Figure 3)."""
+    return [env for env in config["envs"] if any(e == env and m in catalog.PAPER_METHODS and has_embedding(config, m)
+                                                 for e, m, _ in runs(config))]
+
+
 def run_dir(env: str, method: str, seed: int) -> str:
     return f"results/runs/{env}/{method}/seed{seed}"
 

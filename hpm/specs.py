@@ -57,7 +57,7 @@ class TrainConfig:
     iterations: int = 20
     epochs: int = 50
     batch_size: int = 256  # transitions per ensemble member and step
-    segment_length: int = 5  # F: consecutive steps that share one z (baselines.md: T-MCL and RIA use 5)
+    segment_length: int = 5  # F: consecutive steps that share one z (docs/upstream.md: T-MCL and RIA use 5)
     segments_per_trajectory: int = 4  # segments a batch draws from each trajectory it picks
     learning_rate: float = 1e-3
     weight_decay: float = 0.0

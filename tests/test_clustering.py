@@ -6,7 +6,7 @@ import pytest
 
 from hpm.cli import main
 from hpm.data.episodes import collect_random_episodes
-from hpm.evaluation.clustering import cluster_scores, evaluate_clustering, pca_coordinates
+from hpm.evaluation.clustering import SCORE_COLUMNS, cluster_scores, episode_means, evaluate_clustering, pca_coordinates
 from hpm.evaluation.embeddings import evaluate_embeddings
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
@@ -15,7 +15,7 @@ from hpm.specs import DynamicsConfig
 
 def synthetic(perfect: bool, clusters=4, per_cluster=50, dim=6, seed=0):
     rng = np.random.default_rng(seed)
-    labels = np.repeat([f"setting{i}" for i in range(clusters)], per_cluster)
+    labels = np.repeat([f"mass{0.5 + 0.25 * i:g}" for i in range(clusters)], per_cluster)
     centres = rng.normal(scale=10.0, size=(clusters, dim))
     if perfect:
         z = centres[np.repeat(np.arange(clusters), per_cluster)] + rng.normal(scale=0.1, size=(len(labels), dim))
@@ -35,7 +35,7 @@ def test_perfect_embedding_scores_one_and_random_scores_near_zero():
 
 def test_two_merged_clusters_score_in_between():
     z, labels = synthetic(perfect=True)
-    z[labels == "setting1"] = z[labels == "setting0"]  # two settings indistinguishable
+    z[labels == "mass0.75"] = z[labels == "mass0.5"]  # two settings indistinguishable
     scores = cluster_scores(z, labels)
     assert 0.4 < scores["ari"] < 0.95
 
@@ -95,3 +95,76 @@ def test_clustering_cli_writes_both_tables(tmp_path):
                  "--pca-out", str(tmp_path / "p.csv")]) == 0
     assert pd.read_csv(tmp_path / "c.csv")["ari"].iloc[0] == pytest.approx(1.0)
     assert len(pd.read_csv(tmp_path / "p.csv")) == len(table)
+
+
+def embedding_table(z, labels, trajectories, split="train"):
+    table = pd.DataFrame(z, columns=[f"z{i}" for i in range(z.shape[1])])
+    for position, (key, value) in enumerate({"env": "pendulum", "method": "hpm", "seed": 0, "split": split,
+                                             "setting": labels, "trajectory": trajectories,
+                                             "timestep": 0}.items()):
+        table.insert(position, key, value)
+    return table
+
+
+def noisy_log_factor(noise, factors=(0.75, 0.85, 0.95, 1.05, 1.15, 1.25), episodes=6, steps=20, seed=0):
+    """1-D z = log factor + per-step Gaussian noise: the settings' z overlap step by step, but an
+    episode's mean (over `steps`) pins its setting down."""
+    rng = np.random.default_rng(seed)
+    labels = np.repeat([f"mass{f:g}" for f in factors], episodes * steps)
+    trajectories = np.repeat(np.arange(len(factors) * episodes), steps)
+    z = np.log(np.repeat(factors, episodes * steps))[:, None] + rng.normal(scale=noise, size=(len(labels), 1))
+    return embedding_table(z, labels, trajectories)
+
+
+def test_every_score_on_perfectly_separated_z_is_one():
+    z, labels = synthetic(perfect=True, per_cluster=60)
+    scores, _ = evaluate_clustering(embedding_table(z, labels, np.arange(len(z)) // 10))
+    row = scores.iloc[0]
+    assert row["episodes"] == 24
+    for column in SCORE_COLUMNS[:-1]:
+        assert row[column] == pytest.approx(1.0), column
+    # four settings: a linear map of 6-D z fits their log factors up to the within-cluster noise
+    assert row["log_factor_r2"] == pytest.approx(1.0, abs=1e-3)
+
+
+def test_noisy_1d_z_orders_the_factors_and_its_episode_means_cluster():
+    row = evaluate_clustering(noisy_log_factor(noise=0.1))[0].iloc[0]
+    assert 0.1 < row["ari"] < 0.6  # neighbouring settings 0.1 apart in log factor blur step by step
+    assert row["ari_episode"] > 0.85 and row["ami_episode"] > 0.9  # averaging 20 steps leaves noise 0.02
+    assert 0.75 < row["log_factor_r2"] < 0.85  # var(log f) / (var(log f) + 0.1^2) = 0.80
+    assert 0.3 < row["logreg_accuracy"] < 0.8
+
+
+def test_random_z_scores_chance():
+    rng = np.random.default_rng(1)
+    table = noisy_log_factor(noise=0.1)
+    table["z0"] = rng.normal(size=len(table))
+    table["z1"] = rng.normal(size=len(table))
+    row = evaluate_clustering(table)[0].iloc[0]
+    assert abs(row["ari"]) < 0.05 and abs(row["ari_episode"]) < 0.1
+    assert row["logreg_accuracy"] < 1 / 6 + 0.08
+    assert row["log_factor_r2"] < 0.02
+
+
+def test_episode_means_average_the_rows_of_each_episode():
+    z = np.array([[1.0], [3.0], [10.0], [20.0], [5.0], [7.0]])
+    labels = np.array(["mass1", "mass1", "mass2", "mass2", "mass1", "mass1"])
+    trajectories = np.array([0, 0, 1, 1, 2, 2])
+    means, episode_labels = episode_means(z, labels, trajectories)
+    assert means[:, 0].tolist() == [2.0, 15.0, 6.0] and episode_labels.tolist() == ["mass1", "mass2", "mass1"]
+    # the same trajectory number in two settings is two episodes
+    means, _ = episode_means(z, labels, np.zeros(6, dtype=int))
+    assert means[:, 0].tolist() == [4.0, 15.0]
+
+
+def test_one_episode_per_setting_gives_no_episode_scores():
+    z, labels = synthetic(perfect=True)
+    row = evaluate_clustering(embedding_table(z, labels, np.zeros(len(z), dtype=int)))[0].iloc[0]
+    assert np.isnan(row["ari_episode"]) and row["ari"] == pytest.approx(1.0)
+    assert np.isnan(row["logreg_accuracy"])  # folds of steps would put one episode on both sides
+
+
+def test_an_unknown_split_is_named():
+    z, labels = synthetic(perfect=True)
+    with pytest.raises(ValueError, match="unknown split\\(s\\) 'heldout' \\(known: train, test\\)"):
+        evaluate_clustering(embedding_table(z, labels, np.zeros(len(z), dtype=int), split="heldout"))

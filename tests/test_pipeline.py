@@ -14,6 +14,7 @@ import hpm.pipeline as pipeline
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
 from hpm import precision
+from hpm.evaluation.clustering import SCORE_COLUMNS
 from workflow_runs import REPO, SMOKE, slice_configs, snakemake
 
 pytestmark = pytest.mark.pipeline
@@ -84,7 +85,8 @@ def test_smoke_run_clusters_every_learned_context(smoke_run):
     _, config = expected_data_files()
     assert clustered == {(env, m) for env in config["envs"] for m in LEARNED if m != "vanilla"} | VARIANTS
     assert set(scores["split"]) == {"train", "test"} and (scores["settings"] == 2).all()
-    assert scores[["ari", "ami", "v_measure"]].notna().all().all()
+    assert list(scores.columns[-len(SCORE_COLUMNS):]) == list(SCORE_COLUMNS)
+    assert scores[list(SCORE_COLUMNS)].notna().all().all() and (scores["episodes"] == 4).all()  # 2 settings x 2
     # the oracle's z is the true setting: perfect clusters
     assert (scores.loc[scores["method"] == "oracle", "ari"] == 1.0).all()
     pca = pd.read_csv(smoke_run / "results/eval/pendulum/hpm/seed0/pca.csv")
@@ -123,7 +125,7 @@ def test_invalid_config_fails_before_any_job(tmp_path):
 
 def test_smoke_run_reports_every_table_and_figure(smoke_run):
     _, config = expected_data_files()
-    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "claims"):
+    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "table3", "claims"):
         for suffix in (".csv", ".md"):
             assert (smoke_run / "results" / "tables" / f"{name}{suffix}").stat().st_size > 0
     figures = [f"pca_{env}" for env in config["envs"]] + ["returns", "ablations", "prediction", "learning_curves"]
@@ -131,7 +133,7 @@ def test_smoke_run_reports_every_table_and_figure(smoke_run):
         for suffix in (".png", ".pdf"):
             assert (smoke_run / "results" / "figures" / f"{name}{suffix}").stat().st_size > 1000
     claims = pd.read_csv(smoke_run / "results/tables/claims.csv")
-    assert set(claims["verdict"]) <= {"holds", "does not hold", "not run"} and len(claims) == 4
+    assert set(claims["verdict"]) <= {"holds", "does not hold", "inconclusive", "not run"} and len(claims) == 4
     snakemake(smoke_run, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 100_000 and "pca_pendulum.png" in html and "claims.csv" in html
@@ -154,7 +156,7 @@ def test_dvc_round_trip_restores_results_that_snakemake_accepts(smoke_run, tmp_p
     run(project, dvc, "init", "-q")
     run(project, dvc, "config", "core.analytics", "false")
     run(project, dvc, "remote", "add", "-d", "local", "../dvc-storage")  # beside the repository, as in ours
-    run(project, dvc, "add", "-q", "results")  # the README's record-and-push command
+    run(project, dvc, "add", "-q", "results")  # the record-and-push command of docs/artifacts.md
     run(project, dvc, "push", "-q")
     run(project, "git", "add", "-A")
     run(project, "git", "-c", "user.name=test", "-c", "user.email=test@example.org", "commit", "-q", "-m", "results")

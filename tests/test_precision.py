@@ -127,15 +127,21 @@ def test_returns_and_training_logs_record_the_planner_precision(tmp_path, traine
     assert log["planner_precision"].fillna("").tolist() == ["", "bfloat16"]  # iteration 0 plans nothing
 
 
-def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, monkeypatch, capsys):
-    spec = ('{"env_name": "pendulum", "method": "true_dynamics", "seed": 0, "base_seed": 0, "splits": {"test": '
+def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, trained_pendulum_world, monkeypatch,
+                                                                    capsys):
+    config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
+                         episode_length=2, train_settings=[{"mass": 1.0, "length": 1.0}],
+                         dynamics=trained_pendulum_world.dynamics.config)
+    loop.save_world(trained_pendulum_world, config, tmp_path / "model.pt")
+    spec = ('{"env_name": "pendulum", "method": "vanilla", "seed": 0, "base_seed": 0, "splits": {"test": '
             '[{"mass": 1.0, "length": 1.0}]}, "episodes_per_setting": 1, "episode_length": 2, "planner": '
-            '{"horizon": 2, "population": 8, "elites": 2, "iterations": 1}, "history_length": 10}')
-    out = tmp_path / "returns.csv"
-    assert cli.main(["returns", "--spec", spec, "--out", str(out), "--precision", "auto"]) == 0
+            '{"horizon": 2, "population": 8, "elites": 2, "iterations": 1}, "history_length": 10, "particles": 2}')
+    args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt")]
+    assert cli.main(args + ["--out", str(tmp_path / "returns.csv"), "--precision", "auto"]) == 0
     expected = "bfloat16" if NATIVE_HERE else "float32"
     assert f"planner precision: {expected} (asked: auto, device: cpu)" in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "returns.csv")["planner_precision"]) == {expected}
     monkeypatch.setattr(precision, "cpu_flags", lambda cpuinfo=None: set(SKYLAKE))
-    assert cli.main(["returns", "--spec", spec, "--out", str(tmp_path / "refused.csv"), "--precision", "bfloat16"]) == 2
+    assert cli.main(args + ["--out", str(tmp_path / "refused.csv"), "--precision", "bfloat16"]) == 2
     assert "config key 'planner.precision'" in capsys.readouterr().err
     assert not (tmp_path / "refused.csv").exists()

@@ -73,6 +73,57 @@ def test_clustering_table_and_paper_comparison_by_hand():
     assert np.isnan(comparison.loc[("swimmer", "hpm", "ari"), "measured"])  # not run
 
 
+def test_table3_has_the_papers_layout():
+    layout = tables.table3_layout(tables.paper_vs_measured(tables.clustering_table(known_scores())))
+    # the paper's rows and columns: envs in its order; ARI, AMI, V-measure x TMCL, CaDM, RIA, HPM
+    assert layout["env"].tolist() == ["halfcheetah", "pendulum", "slim_humanoid", "swimmer"]
+    assert list(layout.columns[1:]) == [f"{m} {method}" for m in ("ari", "ami", "v_measure")
+                                        for method in ("tmcl", "cadm", "ria", "hpm")]
+    row = layout.set_index("env").loc["pendulum"]
+    assert row["ari hpm"].startswith("0.800 [0.70, 0.90] / 0.971")
+    assert row["ami tmcl"].endswith(" / 0.054")
+    assert layout.set_index("env").loc["swimmer", "ari ria"] == "not run / 0.586"
+
+
+def test_paper_comparison_scores_the_training_split_and_shows_the_others():
+    scores = known_scores()
+    scores.loc[scores["split"] == "test", "ari"] = 0.1
+    scores["ari_episode"] = 0.95
+    comparison = tables.paper_vs_measured(tables.clustering_table(scores)).set_index(["env", "method", "metric"])
+    row = comparison.loc[("pendulum", "hpm", "ari")]
+    assert row["split"] == "train" and row["measured"] == pytest.approx(0.8)
+    assert row["test_split"] == pytest.approx(0.1) and row["per_episode"] == pytest.approx(0.95)
+    assert row["ci_low"] >= 0.7 and row["ci_high"] <= 0.9
+    with pytest.raises(ValueError, match="unknown split 'heldout' \\(known: train, test\\)"):
+        tables.paper_vs_measured(tables.clustering_table(scores), split="heldout")
+
+
+def test_clustering_verdict_needs_separate_intervals():
+    scores = known_scores()
+    ria = scores["method"] == "ria"
+    scores.loc[ria, "ari"] = np.where(scores.loc[ria, "seed"] == 0, 0.7, 0.8)  # RIA 0.75 [0.7, 0.8], HPM 0.8 [0.7, 0.9]
+    summary = tables.returns_table(known_returns())
+    claims = tables.claims(summary, tables.clustering_table(scores)).set_index("claim")
+    assert claims.loc["hpm_clusters_best", "verdict"] == "inconclusive"  # higher mean, overlapping intervals
+    scores.loc[ria, "ari"] = 0.85
+    claims = tables.claims(summary, tables.clustering_table(scores)).set_index("claim")
+    assert claims.loc["hpm_clusters_best", "verdict"] == "does not hold"
+    assert "best baseline ria 0.850" in claims.loc["hpm_clusters_best", "evidence"]
+
+
+def test_float_noise_is_shown_as_zero(tmp_path):
+    table = pd.DataFrame({"method": ["tmcl", "hpm"], "ami": [6.737e-16, 0.25]})
+    tables.write_table(table, tmp_path / "t")
+    assert "e-16" not in (tmp_path / "t.md").read_text() and "6.737e-16" in (tmp_path / "t.csv").read_text()
+
+
+def test_a_pca_figure_of_an_env_without_embeddings_is_refused(tmp_path):
+    pca = pd.DataFrame([{"env": "pendulum", "method": "hpm", "seed": 0, "split": "train", "setting": "mass1",
+                         "trajectory": 0, "timestep": 0, "pc1": 0.0, "pc2": 0.0}])
+    with pytest.raises(ValueError, match="env 'hopper' has no embeddings"):
+        figures.pca_figure(pca, "hopper", tmp_path / "pca_hopper")
+
+
 def test_claim_verdicts_from_the_measured_means():
     summary = tables.returns_table(known_returns())
     verdicts = tables.claims(summary, tables.clustering_table(known_scores())).set_index("claim")["verdict"]
@@ -90,9 +141,10 @@ def test_report_cli_writes_every_table_and_figure(tmp_path):
                                 "mse": 0.1 * h, "mse_normalized": 0.2 * h, "starts": 10}
                                for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for s in (0, 1)
                                for split in ("train", "test") for h in (1, 5)])
-    pca = pd.DataFrame([{"env": "pendulum", "method": m, "seed": 0, "split": split, "setting": f"mass{f}",
+    pca = pd.DataFrame([{"env": env, "method": m, "seed": 0, "split": split, "setting": f"mass{f}",
                          "trajectory": 0, "timestep": t, "pc1": f + 0.01 * t, "pc2": -f}
-                        for m in ("hpm", "ria") for split in ("train", "test") for f in (0.5, 1.5) for t in range(5)])
+                        for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for split in ("train", "test")
+                        for f in (0.5, 1.5) for t in range(5)])
     paths = {}
     for name, table in (("returns", returns), ("prediction", prediction), ("clustering", scores), ("pca", pca)):
         paths[name] = tmp_path / f"{name}.csv"
@@ -104,7 +156,7 @@ def test_report_cli_writes_every_table_and_figure(tmp_path):
     assert main(["report", "--returns", str(paths["returns"]), "--prediction", str(paths["prediction"]),
                  "--clustering", str(paths["clustering"]), "--pca", str(paths["pca"]), "--logs", str(log_path),
                  "--envs", "pendulum", "halfcheetah", "--tables", str(out_tables), "--figures", str(out_figures)]) == 0
-    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "claims"):
+    for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "table3", "claims"):
         assert (out_tables / f"{name}.csv").stat().st_size > 0 and (out_tables / f"{name}.md").stat().st_size > 0
     assert "0.800 [" in (out_tables / "clustering.md").read_text()
     assert (out_tables / "clustering.tex").read_text().startswith("\\begin{tabular}")

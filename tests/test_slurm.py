@@ -3,7 +3,7 @@ machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/pr
 
 Smoke jobs last seconds, and each Slurm job starts a Snakemake job step that parses the
 workflow before it runs the stage; so the test groups each env's jobs into one Slurm job
-(SMALL_JOB_GROUPS, README: "Slurm"), whose jobs then run as job steps one after another.
+(SMALL_JOB_GROUPS, docs/cluster.md), whose jobs then run as job steps one after another.
 """
 
 import re

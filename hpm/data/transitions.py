@@ -1,7 +1,7 @@
 """Transitions as the models see them: (s, a, s') with the history of the K steps before.
 
 The history at step t holds the pairs (s_{t'+1} - s_{t'}, a_{t'}) for t' = t-K .. t-1,
-oldest first, zero-padded at the start of an episode (baselines.md: K = 10).
+oldest first, zero-padded at the start of an episode (docs/upstream.md: K = 10).
 """
 
 from __future__ import annotations

@@ -125,7 +125,7 @@ class Method(nn.Module):
 
 class EncoderMethod(Method):
     """A method whose z comes from a context encoder over the history (options context_dim,
-    encoder_hidden; baselines.md: 256-128-64 ReLU -> 10)."""
+    encoder_hidden; docs/upstream.md, "Models": 256-128-64 ReLU -> 10)."""
 
     def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
         super().__init__(dims, options, dynamics_config)

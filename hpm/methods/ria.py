@@ -1,4 +1,4 @@
-"""RIA (Guo et al., 2021; baselines.md): relational intervention among the z of a batch.
+"""RIA (Guo et al., 2021; docs/upstream.md, "Models"; our choices: docs/methods.md): relational intervention among the z of a batch.
 
 RIA keeps CaDM's backward model (its code is forked from CaDM's): the prediction loss is
 forward + 0.5 backward. For pairs of z, the distance d is the direct effect of swapping one

@@ -1,6 +1,6 @@
 """The context-conditioned dynamics model: f(s, a, z) -> distribution of the normalised delta.
 
-A probabilistic ensemble (Gaussian heads with learned soft log-variance bounds, baselines.md)
+A probabilistic ensemble (Gaussian heads with learned soft log-variance bounds, docs/upstream.md "Models")
 or a deterministic one, by config. Normalisation statistics are buffers of the model, refit
 over all data at each fit, so a checkpoint carries them.
 """

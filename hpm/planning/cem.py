@@ -2,7 +2,7 @@
 
 `optimize` improves one Gaussian per problem (N of them) over (horizon x act_dim) action
 sequences: sample a population from a truncated normal whose variance is capped by the
-distance to the bounds, keep the elites, smooth the mean and variance (baselines.md).
+distance to the bounds, keep the elites, smooth the mean and variance (docs/upstream.md, "Planning").
 Each problem draws from its own generator, so problem i gets the same samples whether it
 is optimised alone or with others.
 """

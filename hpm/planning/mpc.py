@@ -57,6 +57,7 @@ def model_objective_factory(world, env_name: str, particles: int, rows_per_pass:
         z = world.online_context(obs, histories, log_factors)
         return lambda actions: rollout.returns(obs, actions, z, generators)
 
+    factory.rollout = rollout  # what the planner calls, for benchmarks that time it
     return factory
 
 

@@ -15,9 +15,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from hpm.io import atomic_path  # noqa: E402
+from hpm.report import paper  # noqa: E402
 
 METHOD_ORDER = ["random", "vanilla", "oracle", "true_dynamics", "context", "tmcl", "cadm", "ria", "hpm"]
 K_METHODS = {1: "hpm_k1", 2: "hpm_k2", 3: "hpm", 4: "hpm_k4", 5: "hpm_k5"}
+PCA_METHODS = paper.TABLE3_METHODS  # the paper's Figure 3 shows Table 3's methods, in its order
+PCA_TITLES = {"tmcl": "TMCL", "cadm": "CaDM", "ria": "RIA", "hpm": "HPM"}
 
 
 def ordered(methods) -> list[str]:
@@ -50,15 +53,19 @@ def _empty(ax, text):
 
 
 def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
-    """Rows: methods; columns: training and test settings; one seed (the lowest); colour: setting."""
-    part = pca[pca["env"] == env]
-    methods = ordered(part["method"]) or ["(none)"]
+    """The paper's Figure 3 for one env: a column per method (TMCL, CaDM, RIA, HPM), the
+    held-out episodes of the training settings in the first row and the test settings in
+    the second; one seed (each method's lowest); colour: setting."""
+    part = pca[(pca["env"] == env) & pca["method"].isin(PCA_METHODS)]
+    if part.empty:
+        raise ValueError(f"env {env!r} has no embeddings (pca.csv) of {', '.join(PCA_METHODS)} to plot: they did "
+                         f"not run there, or its embeddings and clustering jobs have not")
     splits = ["train", "test"]
-    fig, axes = plt.subplots(len(methods), 2, figsize=(8, 2.8 * len(methods)), squeeze=False)
-    for row, method in enumerate(methods):
+    fig, axes = plt.subplots(len(splits), len(PCA_METHODS), figsize=(3.2 * len(PCA_METHODS), 5.6), squeeze=False)
+    for col, method in enumerate(PCA_METHODS):
         runs = part[part["method"] == method]
         seed = runs["seed"].min() if len(runs) else None
-        for col, split in enumerate(splits):
+        for row, split in enumerate(splits):
             ax = axes[row, col]
             points = runs[(runs["seed"] == seed) & (runs["split"] == split)]
             if points.empty:
@@ -69,10 +76,13 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
                 for setting, colour in zip(settings, colours):
                     sel = points[points["setting"] == setting]
                     ax.scatter(sel["pc1"], sel["pc2"], s=6, color=colour, label=setting)
-                if row == 0 or col == 1:
-                    ax.legend(fontsize=5, markerscale=2, loc="best", ncol=2)
-            ax.set_title(f"{method}, {split} settings" + (f" (seed {seed})" if seed is not None else ""), fontsize=8)
+            label = "training settings (held out)" if split == "train" else "test settings"
+            ax.set_title(f"{PCA_TITLES[method]}, {label}" + (f", seed {seed}" if seed is not None else ""), fontsize=7)
             ax.tick_params(labelsize=6)
+    for row in range(len(splits)):  # one legend per row, right of the last panel that has points
+        drawn = [ax for ax in axes[row] if ax.collections]
+        if drawn:
+            drawn[-1].legend(fontsize=5, markerscale=2, loc="center left", bbox_to_anchor=(1.0, 0.5))
     fig.suptitle(f"{env}: PCA of the learned z, coloured by setting")
     return save(fig, stem)
 

@@ -1,9 +1,11 @@
 """What the paper reports, as data: Table 3 (clustering of z) and its claims in words.
-Numbers from ../shared/reference/baselines.md (the paper's Table 3)."""
+Numbers from the paper's Table 3 (docs/upstream.md, "The HPM paper's own numbers and gaps")."""
 
 from __future__ import annotations
 
 import pandas as pd
+
+from hpm import catalog
 
 _TABLE3 = {  # env -> metric -> (TMCL, CaDM, RIA, HPM)
     "halfcheetah": {"ari": (0.006, 0.128, 0.212, 0.570), "ami": (0.058, 0.175, 0.333, 0.681),
@@ -15,8 +17,8 @@ _TABLE3 = {  # env -> metric -> (TMCL, CaDM, RIA, HPM)
     "swimmer": {"ari": (0.052, 0.583, 0.586, 0.615), "ami": (0.052, 0.582, 0.597, 0.638),
                 "v_measure": (0.012, 0.528, 0.595, 0.637)},
 }
-TABLE3_METHODS = ("tmcl", "cadm", "ria", "hpm")
-BASELINES = ("tmcl", "cadm", "ria")
+TABLE3_METHODS = catalog.PAPER_METHODS
+BASELINES = tuple(m for m in TABLE3_METHODS if m != "hpm")
 
 
 def table3() -> pd.DataFrame:
@@ -28,7 +30,8 @@ def table3() -> pd.DataFrame:
 
 CLAIMS = {
     "hpm_beats_ria_returns": "HPM's test return beats RIA's in Ant and HalfCheetah (the paper: by about 20%)",
-    "hpm_clusters_best": "HPM's z cluster better (test ARI) than every baseline's (TMCL, CaDM, RIA)",
+    "hpm_clusters_best": "HPM's z cluster better (ARI, held-out episodes of the training settings) than every "
+                         "baseline's (TMCL, CaDM, RIA); holds only where the 95% intervals do not overlap",
     "k_above_1_beats_k1": "Every k > 1 gives a higher pendulum test return than k = 1 (Figure 5, left)",
     "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah (Figure 5)",
 }

@@ -1,5 +1,5 @@
 """Statistics over seeds and settings, reproducible: a seeded bootstrap (scipy) for
-confidence intervals, and the interquartile mean beside the mean (pitfalls.md: rliable
+confidence intervals, and the interquartile mean beside the mean (docs/reliability.md, "Known traps": rliable
 draws from numpy's global RNG, so it is not used)."""
 
 from __future__ import annotations

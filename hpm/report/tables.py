@@ -13,12 +13,14 @@ from typing import Iterable
 import numpy as np
 import pandas as pd
 
+from hpm.evaluation.clustering import SCORE_COLUMNS, SPLITS
 from hpm.io import atomic_path
 from hpm.report import paper
 from hpm.report.stats import iqm, mean_and_ci
 
-METRICS = ("ari", "ami", "v_measure")
-HOLDS, FAILS, NOT_RUN = "holds", "does not hold", "not run"
+METRICS = ("ari", "ami", "v_measure")  # the paper's Table 3
+HOLDS, FAILS, INCONCLUSIVE, NOT_RUN = "holds", "does not hold", "inconclusive", "not run"
+TABLE3_SPLIT = "train"  # held-out episodes of the training settings: the split the paper's numbers fit (docs/results.md)
 
 
 def _over_seeds(per_seed: pd.DataFrame, keys: list[str], column: str) -> pd.DataFrame:
@@ -29,15 +31,21 @@ def _over_seeds(per_seed: pd.DataFrame, keys: list[str], column: str) -> pd.Data
 
 
 def clustering_table(scores: pd.DataFrame) -> pd.DataFrame:
-    """Per (env, method, split): each metric's mean and 95% CI over seeds."""
+    """Per (env, method, split): each score's mean and 95% CI over seeds (the scores the
+    clustering stage wrote: SCORE_COLUMNS, or the paper's three of an older run)."""
     rows = []
     for (env, method, split), part in scores.groupby(["env", "method", "split"], sort=True):
         row = {"env": env, "method": method, "split": split, "seeds": len(part)}
-        for metric in METRICS:
+        for metric in (c for c in SCORE_COLUMNS if c in part):
             stats = mean_and_ci(part[metric].to_numpy())
             row.update({metric: stats["mean"], f"{metric}_ci_low": stats["ci_low"], f"{metric}_ci_high": stats["ci_high"]})
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _check_split(split: str) -> None:
+    if split not in SPLITS:
+        raise ValueError(f"unknown split {split!r} (known: {', '.join(SPLITS)})")
 
 
 def returns_by_setting(returns: pd.DataFrame) -> pd.DataFrame:
@@ -63,13 +71,50 @@ def prediction_table(prediction: pd.DataFrame) -> pd.DataFrame:
     return _over_seeds(per_seed, ["env", "method", "split", "horizon"], "mse_normalized").rename(columns={"n": "seeds"})
 
 
-def paper_vs_measured(clustering: pd.DataFrame, split: str = "test") -> pd.DataFrame:
-    """The paper's Table 3 beside the measured means (the split's settings) and the difference."""
-    measured = clustering[clustering["split"] == split].melt(
-        id_vars=["env", "method"], value_vars=list(METRICS), var_name="metric", value_name="measured")
-    table = paper.table3().merge(measured, on=["env", "method", "metric"], how="left")
+def paper_vs_measured(clustering: pd.DataFrame, split: str = TABLE3_SPLIT) -> pd.DataFrame:
+    """The paper's Table 3 beside the measured means on `split` (with their 95% CI) and the
+    difference; the other split and the per-episode scores of `split` beside them."""
+    _check_split(split)
+    other = next(s for s in SPLITS if s != split)
+    table = paper.table3()
+
+    def measured(part_split: str, suffix: str = "") -> pd.DataFrame:
+        part = clustering[clustering["split"] == part_split]
+        rows = [{"env": r["env"], "method": r["method"], "metric": m, "value": r.get(f"{m}{suffix}", np.nan),
+                 "low": r.get(f"{m}{suffix}_ci_low", np.nan), "high": r.get(f"{m}{suffix}_ci_high", np.nan)}
+                for _, r in part.iterrows() for m in METRICS]
+        return pd.DataFrame(rows, columns=["env", "method", "metric", "value", "low", "high"])
+
+    keys = ["env", "method", "metric"]
+    main = measured(split).rename(columns={"value": "measured", "low": "ci_low", "high": "ci_high"})
+    table = table.merge(main, on=keys, how="left")
     table["difference"] = table["measured"] - table["paper"]
-    return table
+    table = table.merge(measured(split, "_episode")[keys + ["value"]].rename(columns={"value": "per_episode"}),
+                        on=keys, how="left")
+    table = table.merge(measured(other)[keys + ["value"]].rename(columns={"value": f"{other}_split"}),
+                        on=keys, how="left")
+    return table.assign(split=split)
+
+
+def table3_layout(comparison: pd.DataFrame) -> pd.DataFrame:
+    """The paper's Table 3 layout: a row per env (the paper's order), a column per (metric,
+    method); a cell is 'measured [95% CI] / paper' (or 'not run / paper')."""
+    envs = list(dict.fromkeys(paper.table3()["env"]))
+    indexed = comparison.set_index(["env", "method", "metric"])
+    rows = []
+    for env in envs:
+        row = {"env": env}
+        for metric in METRICS:
+            for method in paper.TABLE3_METHODS:
+                r = indexed.loc[(env, method, metric)]
+                if np.isfinite(r["measured"]):
+                    interval = f" [{r['ci_low']:.2f}, {r['ci_high']:.2f}]" if np.isfinite(r["ci_low"]) else ""
+                    cell = f"{r['measured']:.3f}{interval}"
+                else:
+                    cell = "not run"
+                row[f"{metric} {method}"] = f"{cell} / {r['paper']:.3f}"
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def _mean_return(returns: pd.DataFrame, env: str, method: str) -> float | None:
@@ -104,17 +149,22 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
         f"{env}: hpm {h:.1f} vs ria {r:.1f} ({(h - r) / abs(r):+.0%} of RIA's magnitude)"))
     add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
 
-    # 2. HPM clusters best, per env with all four methods
-    test = clustering[clustering["split"] == "test"].set_index(["env", "method"])["ari"]
-    envs = sorted({env for env, _ in test.index})
-    complete = [env for env in envs if all((env, m) in test.index for m in paper.TABLE3_METHODS)]
+    # 2. HPM clusters best, per env with all four methods, on the split the paper scored, with intervals
+    split = clustering[clustering["split"] == TABLE3_SPLIT].set_index(["env", "method"])
+    envs = sorted({env for env, _ in split.index})
+    complete = [env for env in envs if all((env, m) in split.index for m in paper.TABLE3_METHODS)]
     if not complete:
         add("hpm_clusters_best", NOT_RUN, "no env has clustering results for all of tmcl, cadm, ria, hpm")
     else:
-        beaten = {env: all(test[env, "hpm"] > test[env, b] for b in paper.BASELINES) for env in complete}
-        text = "; ".join(f"{env}: ARI hpm {test[env, 'hpm']:.3f}, best baseline "
-                         f"{max(test[env, b] for b in paper.BASELINES):.3f}" for env in complete)
-        add("hpm_clusters_best", HOLDS if all(beaten.values()) else FAILS, text)
+        verdicts, texts = [], []
+        for env in complete:
+            hpm, baselines = split.loc[(env, "hpm")], [split.loc[(env, b)] for b in paper.BASELINES]
+            verdicts += [_interval_verdict(hpm, b, "ari") for b in baselines]  # against each, not only the best
+            best = max(baselines, key=lambda r: r["ari"] if np.isfinite(r["ari"]) else -np.inf)
+            texts.append(f"{env}: ARI hpm {_interval(hpm, 'ari')}, best baseline {best.name[1]} "
+                         f"{_interval(best, 'ari')}")
+        verdict = FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
+        add("hpm_clusters_best", verdict, "; ".join(texts))
 
     # 3. k > 1 above k = 1 (pendulum); hpm is k = 3
     k_methods = {1: "hpm_k1", 2: "hpm_k2", 3: "hpm", 4: "hpm_k4", 5: "hpm_k5"}
@@ -133,7 +183,25 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _interval(row: pd.Series, metric: str) -> str:
+    low, high = row.get(f"{metric}_ci_low", np.nan), row.get(f"{metric}_ci_high", np.nan)
+    return f"{row[metric]:.3f}" + (f" [{low:.3f}, {high:.3f}]" if np.isfinite(low) else "")
+
+
+def _interval_verdict(better: pd.Series, other: pd.Series, metric: str) -> str:
+    """holds: `better`'s mean is higher and the 95% intervals do not overlap; inconclusive: higher
+    but overlapping (or no intervals), or a mean is missing; does not hold: not higher."""
+    if not (np.isfinite(better[metric]) and np.isfinite(other[metric])):
+        return INCONCLUSIVE
+    if not better[metric] > other[metric]:
+        return FAILS
+    low, high = better.get(f"{metric}_ci_low", np.nan), other.get(f"{metric}_ci_high", np.nan)
+    return HOLDS if np.isfinite(low) and np.isfinite(high) and low > high else INCONCLUSIVE
+
+
 def _with_interval(table: pd.DataFrame, value: str, low: str, high: str, digits: int) -> pd.Series:
+    table = _zero_noise(table)  # before formatting: -6.7e-16 would print as -0.000
+
     def cell(row):
         if not np.isfinite(row[low]):
             return f"{row[value]:.{digits}f}"
@@ -143,9 +211,16 @@ def _with_interval(table: pd.DataFrame, value: str, low: str, high: str, digits:
 
 def clustering_markdown(table: pd.DataFrame) -> pd.DataFrame:
     shown = table[["env", "method", "split", "seeds"]].copy()
-    for metric in METRICS:
+    for metric in (c for c in SCORE_COLUMNS if c in table):
         shown[metric] = _with_interval(table, metric, f"{metric}_ci_low", f"{metric}_ci_high", 3)
     return shown
+
+
+def paper_vs_measured_markdown(comparison: pd.DataFrame) -> pd.DataFrame:
+    """The envs that were measured, the measured value with its interval."""
+    shown = comparison[comparison["measured"].notna()].copy()
+    shown["measured"] = _with_interval(shown, "measured", "ci_low", "ci_high", 3)
+    return shown.drop(columns=["ci_low", "ci_high"])
 
 
 def load_csvs(paths: Iterable[str | Path]) -> pd.DataFrame:
@@ -155,19 +230,27 @@ def load_csvs(paths: Iterable[str | Path]) -> pd.DataFrame:
     return pd.concat(tables, ignore_index=True)
 
 
+def _zero_noise(table: pd.DataFrame, below: float = 1e-12) -> pd.DataFrame:
+    """Numbers smaller than `below` in magnitude shown as 0 (an AMI of 6.7e-16 is float noise)."""
+    numeric = table.select_dtypes("number").columns
+    shown = table.copy()
+    shown[numeric] = shown[numeric].mask(shown[numeric].abs() < below, 0.0)
+    return shown
+
+
 def write_table(table: pd.DataFrame, stem: Path, markdown: pd.DataFrame | None = None, latex: bool = False) -> list[Path]:
     """stem.csv (full precision), stem.md (and stem.tex), each written atomically."""
     written = []
     with atomic_path(stem.with_suffix(".csv")) as tmp:
         table.to_csv(tmp, index=False)
     written.append(stem.with_suffix(".csv"))
-    shown = table if markdown is None else markdown
+    shown = _zero_noise(table if markdown is None else markdown)
     with atomic_path(stem.with_suffix(".md")) as tmp:
         Path(tmp).write_text(shown.to_markdown(index=False, floatfmt=".4g") + "\n")
     written.append(stem.with_suffix(".md"))
     if latex:
         with atomic_path(stem.with_suffix(".tex")) as tmp:
-            Path(tmp).write_text(shown.to_latex(index=False, float_format="%.3f"))
+            Path(tmp).write_text(shown.to_latex(index=False, float_format="%.3f", escape=True))
         written.append(stem.with_suffix(".tex"))
     return written
 
@@ -183,6 +266,8 @@ def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd
     write_table(summary, out_dir / "returns", latex=True)
     write_table(returns_by_setting(returns), out_dir / "returns_by_setting")
     write_table(prediction_summary, out_dir / "prediction")
-    write_table(paper_vs_measured(clustering), out_dir / "paper_vs_measured", latex=True)
+    comparison = paper_vs_measured(clustering)
+    write_table(comparison, out_dir / "paper_vs_measured", paper_vs_measured_markdown(comparison), latex=True)
+    write_table(table3_layout(comparison), out_dir / "table3", latex=True)
     write_table(claims(summary, clustering), out_dir / "claims")
     return summary, prediction_summary

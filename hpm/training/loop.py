@@ -1,5 +1,5 @@
 """Iterative model-based RL: fit on all data, collect MPC episodes in sampled training
-settings, append, fit again (baselines.md). Checkpoints every iteration and resumes.
+settings, append, fit again (docs/upstream.md, "Data collection and the training loop"). Checkpoints every iteration and resumes.
 
 Every random draw of iteration i comes from generators seeded by (seed, env, method, i),
 so a run resumed from the checkpoint of iteration i continues exactly as it would have.

@@ -1,5 +1,5 @@
 # A laptop run: pendulum and halfcheetah, the paper's 11 training and 8 test settings,
-# three seeds, with smaller training budgets and planner than the paper's (README: Presets).
+# three seeds, with smaller training budgets and planner than the paper's (docs/environments.md, "The presets").
 envs: [pendulum, halfcheetah]
 seeds: [0, 1, 2]
 episode_length:

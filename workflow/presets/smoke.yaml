@@ -13,10 +13,10 @@ settings:
     train: [0.75, 1.25]
     test: [0.5, 1.5]
 collect:
-  episodes_per_setting:
+  episodes_per_setting:  # two held-out episodes per setting: the per-episode clustering scores need them
     train: 2
-    heldout: 1
-    test: 1
+    heldout: 2
+    test: 2
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
 model:
   hidden: 32

@@ -61,13 +61,13 @@ def training_logs():
 
 
 # Tables (results/tables/) and figures (results/figures/) of the report rule, with their captions.
-REPORT_TABLES = [(name, ext) for name in ("clustering", "returns", "paper_vs_measured") for ext in ("csv", "md", "tex")] + [
+REPORT_TABLES = [(name, ext) for name in ("clustering", "returns", "paper_vs_measured", "table3") for ext in ("csv", "md", "tex")] + [
     (name, ext) for name in ("returns_by_setting", "prediction", "claims") for ext in ("csv", "md")
 ]
 
 
 def report_figures():
-    return [(f"pca_{env}", "pca") for env in config["envs"]] + [
+    return [(f"pca_{env}", "pca") for env in pipeline.embedded_envs(config)] + [
         ("returns", "returns"), ("ablations", "ablations"), ("prediction", "prediction"),
         ("learning_curves", "learning_curves"),
     ]

@@ -16,7 +16,8 @@ rule returns:
             else ""
         ),
         device=config["device"],
-        precision=config["planner"]["precision"],
+        # true_dynamics plans in the simulator: its jobs need no rerun when the precision changes
+        precision=lambda w: config["planner"]["precision"] if pipeline.learns_model(config, w.method) else "float32",
     log:
         "results/logs/returns/{env}/{method}/seed{seed}.log",
     benchmark:

@@ -24,7 +24,7 @@ rule report:
         ],
         pdfs=[f"results/figures/{name}.pdf" for name, _ in report_figures()],
     params:
-        envs=" ".join(config["envs"]),
+        envs=" ".join(pipeline.embedded_envs(config)),
     log:
         "results/logs/report.log",
     threads: 1

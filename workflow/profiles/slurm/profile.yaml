@@ -4,7 +4,7 @@
 #
 # Every job is an sbatch job on the shared file system; this process only submits and polls.
 # Threads per job come from the config's `threads:` (they fix the torch thread count, and so the
-# numbers); memory and runtime come from each rule's `resources:`. README: "Running on a cluster".
+# numbers); memory and runtime come from each rule's `resources:`. docs/cluster.md.
 executor: slurm
 jobs: 200                       # jobs queued in Slurm at once
 latency-wait: 60                # shared file systems can show a finished job's outputs late

@@ -1,0 +1,32 @@
+"""Atomic writes: complete or absent, and readable as the user's umask allows."""
+
+import os
+import stat
+
+import pytest
+
+from hpm.io import atomic_path
+
+
+def test_a_failed_write_leaves_nothing_and_a_finished_one_replaces(tmp_path):
+    target = tmp_path / "sub" / "table.csv"
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("interrupted")
+    assert not target.exists() and list(target.parent.iterdir()) == []
+    with atomic_path(target) as tmp:
+        assert tmp.suffix == ".csv" and tmp.parent == target.parent
+        tmp.write_text("whole")
+    assert target.read_text() == "whole" and [p.name for p in target.parent.iterdir()] == ["table.csv"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o002, 0o664), (0o077, 0o600)])
+def test_results_get_the_users_umask_not_mkstemps_0600(tmp_path, umask, mode):
+    previous = os.umask(umask)
+    try:
+        with atomic_path(tmp_path / "returns.csv") as tmp:
+            tmp.write_text("x")
+    finally:
+        os.umask(previous)
+    assert stat.S_IMODE((tmp_path / "returns.csv").stat().st_mode) == mode
