@@ -6,8 +6,9 @@ alone (no MPC iterations): a fast probe of context-learning settings.
 
 Reads results/data/{env}/{train,heldout,test}/*.npz (run the collect stage first), fits the
 world model as iteration 0 of the train stage does (the quick preset's model unless told
-otherwise), and prints ARI, AMI and V-measure of k-means on z for the heldout (training
-settings) and test splits, with the fit's wall time.
+otherwise), and prints the clustering stage's scores of z (k-means per step and per episode,
+logistic-regression accuracy, R^2 of the log factors) for the heldout (training settings) and
+test splits, with the fit's wall time.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import torch
 
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
-from hpm.evaluation.clustering import evaluate_clustering
+from hpm.evaluation.clustering import SCORE_COLUMNS, evaluate_clustering
 from hpm.evaluation.embeddings import evaluate_embeddings
 from hpm.specs import DynamicsConfig, TrainConfig
 from hpm.training import loop
@@ -64,7 +65,7 @@ def main() -> None:
     scores, _ = evaluate_clustering(embeddings)
     print(f"{args.env} {args.kind} {options} epochs={args.epochs}: fit {seconds:.1f} s, "
           f"prediction loss {losses['loss_prediction']:.3f}")
-    print(scores[["split", "settings", "points", "ari", "ami", "v_measure"]].to_string(index=False, float_format="%.3f"))
+    print(scores[["split", "settings", "episodes", "points", *SCORE_COLUMNS]].to_string(index=False, float_format="%.3f"))
 
 
 if __name__ == "__main__":
