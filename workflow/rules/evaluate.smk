@@ -69,6 +69,8 @@ rule embeddings:
         fingerprint=model_fingerprint,
     log:
         "results/logs/embeddings/{env}/{method}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/embeddings/{env}/{method}/seed{seed}.tsv"
     threads: 1
     resources:
         mem_mb=2000,
@@ -90,6 +92,8 @@ rule clustering:
         seed=config["base_seed"],
     log:
         "results/logs/clustering/{env}/{method}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/clustering/{env}/{method}/seed{seed}.tsv"
     threads: 1
     resources:
         mem_mb=2000,

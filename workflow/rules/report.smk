@@ -27,6 +27,8 @@ rule report:
         envs=" ".join(pipeline.embedded_envs(config)),
     log:
         "results/logs/report.log",
+    benchmark:
+        "results/benchmarks/report.tsv"
     threads: 1
     resources:
         mem_mb=4000,
