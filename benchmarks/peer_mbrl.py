@@ -44,6 +44,7 @@ except ImportError as error:
              f"throwaway venv it runs in")
 
 from hpm import envs, precision
+from planner_throughput import cpu_model, matmul_rate  # beside this script: the same reference and CPU name
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory
@@ -52,18 +53,6 @@ from hpm.specs import CEMConfig, DynamicsConfig
 ENV = "halfcheetah"
 CEM = CEMConfig()  # the paper's: 200 x 30 x 5, 50 elites, alpha 0.1
 PARTICLES, CONTEXT_DIM, ENSEMBLE, HIDDEN, LAYERS = 20, 10, 5, 200, 4
-
-
-def matmul_rate(n: int, dtype: torch.dtype, rounds: int = 5, repeats: int = 5) -> float:
-    a, b = torch.randn(n, n, dtype=dtype), torch.randn(n, n, dtype=dtype)
-    a @ b
-    best = float("inf")
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for _ in range(repeats):
-            a @ b
-        best = min(best, time.perf_counter() - start)
-    return 2 * n**3 * repeats / best
 
 
 def model_flops_per_step(obs_dim: int, act_dim: int) -> float:
@@ -139,11 +128,8 @@ def main() -> None:
     parser.add_argument("--precision", nargs="+", default=["float32", "bfloat16"], choices=["float32", "bfloat16"])
     parser.add_argument("--matmul-size", type=int, default=2048)
     args = parser.parse_args()
-    flags = precision.cpu_flags()
-    model = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")),
-                 "unknown")
-    native = sorted(set(precision.NATIVE_BFLOAT16_FLAGS) & flags)
-    print(f"cpu: {model}; bfloat16 flags: {' '.join(native) or 'none (bfloat16 is emulated)'}; "
+    native = sorted(set(precision.NATIVE_BFLOAT16_FLAGS) & precision.cpu_flags())
+    print(f"cpu: {cpu_model()}; bfloat16 flags: {' '.join(native) or 'none (bfloat16 is emulated)'}; "
           f"torch {torch.__version__}; mbrl {mbrl.__version__}")
     env = envs.make(ENV, {p: 1.0 for p in envs.env_class(ENV).parameters})
     obs = env.reset(seed=0)[0].astype(np.float32)
@@ -154,7 +140,7 @@ def main() -> None:
           f"{'of matmul':>9} {'ours faster':>11}")
     for threads in args.threads:
         torch.set_num_threads(threads)
-        references = {name: matmul_rate(args.matmul_size, getattr(torch, name))
+        references = {name: matmul_rate(args.matmul_size, dtype=getattr(torch, name))
                       for name in dict.fromkeys(["float32", *args.precision])}
         for name in args.precision:
             dtype = getattr(torch, name)
