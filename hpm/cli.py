@@ -53,10 +53,10 @@ def _returns(args: argparse.Namespace) -> None:
     device = resolve_device(args.device)
     if args.model:
         dtype = _planner_dtype(args, device)
-    else:  # true_dynamics: no learned model, nothing to resolve
-        dtype = torch.float32
+        world = load_world(args.model, args.fingerprint)[0]
+    else:  # true_dynamics: no learned model, no precision to resolve
+        dtype, world = torch.float32, None
         print("planner precision: simulator (no learned model)")
-    world = load_world(args.model, args.fingerprint)[0] if args.model else None
     table = evaluate_returns(world=world, device=device, planner_dtype=dtype, **spec)
     _write_csv(table, args.out)
 

@@ -47,7 +47,12 @@ def check_precision_config(precision: str, device: str, flags: set[str] | None =
         return
     problem = cpu_bfloat16_problem(cpu_flags() if flags is None else flags)
     if problem:
-        raise ValueError(f"config key 'planner.precision': 'bfloat16' asked for, but {problem}; {_FIX}")
+        raise _refusal(problem)
+
+
+def _refusal(problem: str) -> ValueError:
+    """The error for an explicit bfloat16 the hardware lacks: the key, why, and what to set."""
+    return ValueError(f"config key 'planner.precision': 'bfloat16' asked for, but {problem}; {_FIX}")
 
 
 def _gpu_visible() -> bool:
@@ -78,7 +83,7 @@ def resolve_precision(name: str, device, flags: set[str] | None = None):
         return torch.bfloat16
     if name == "auto":
         return torch.float32
-    raise ValueError(f"config key 'planner.precision': 'bfloat16' asked for, but {problem}; {_FIX}")
+    raise _refusal(problem)
 
 
 def precision_name(dtype) -> str:
