@@ -11,6 +11,10 @@ min_version("9.0")
 configfile: os.path.join(workflow.basedir, "config.yaml")
 
 
+# The HTML report (snakemake --report) opens on the claims and the paper-vs-measured table.
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/collect.smk"
 include: "workflow/rules/train.smk"
@@ -25,6 +29,6 @@ localrules:
 
 rule all:
     input:
-        collected_data(),
-        evaluation_outputs(),
+        pipeline.collected_data(config),
+        pipeline.evaluation_targets(config),
         rules.report.output,

@@ -65,7 +65,8 @@ def main() -> None:
     scores, _ = evaluate_clustering(embeddings)
     print(f"{args.env} {args.kind} {options} epochs={args.epochs}: fit {seconds:.1f} s, "
           f"prediction loss {losses['loss_prediction']:.3f}")
-    print(scores[["split", "settings", "episodes", "points", *SCORE_COLUMNS]].to_string(index=False, float_format="%.3f"))
+    print(scores[["split", "settings", "episodes", "points", *SCORE_COLUMNS]]
+          .to_string(index=False, float_format="%.3f"))
 
 
 if __name__ == "__main__":

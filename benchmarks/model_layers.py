@@ -22,12 +22,12 @@ import argparse
 import time
 
 import torch
+from planner_throughput import matmul_rate
 
 from hpm import envs
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.specs import DynamicsConfig
-from planner_throughput import matmul_rate
 
 CONTEXT_DIM, HISTORY_LENGTH = 10, 10  # the paper's z and history (K) sizes
 
@@ -55,7 +55,7 @@ def fused_layer(weight: torch.Tensor, bias: torch.Tensor, rows: int, activation:
     packed = [ops._reorder_linear_weight(weight[e].t().contiguous(), rows) for e in range(len(weight))]
     biases = [bias[e, 0].contiguous() for e in range(len(weight))]
     attr = "swish" if activation == "swish" else "none"
-    return lambda xs: [ops._linear_pointwise(x, w, b, attr, [], "") for x, w, b in zip(xs, packed, biases)]
+    return lambda xs: [ops._linear_pointwise(x, w, b, attr, [], "") for x, w, b in zip(xs, packed, biases, strict=True)]
 
 
 def main() -> None:
@@ -107,7 +107,8 @@ def main() -> None:
         print(f"{f'{k}x{n}':>10} {flops / timed['bmm'] / peak:>6.0%} {flops / timed['bmm_silu'] / peak:>9.0%} "
               f"{flops / timed['layer'] / peak:>6.0%} {fused_text}")
     fused_text = f"{total_flops / seconds['fused'] / peak:>13.0%}" if seconds["fused"] else f"{'n/a':>13}"
-    print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} {total_flops / seconds['bmm_silu'] / peak:>9.0%} "
+    print(f"{'all five':>10} {total_flops / seconds['bmm'] / peak:>6.0%} "
+          f"{total_flops / seconds['bmm_silu'] / peak:>9.0%} "
           f"{total_flops / seconds['layer'] / peak:>6.0%} {fused_text}")
     # SiLU's own cost, on a hidden layer's output: what no fusion of the bias or the tail removes.
     hidden = torch.randn(e, rows, config.hidden)

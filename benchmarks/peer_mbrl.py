@@ -1,4 +1,4 @@
-"""This project's planner beside mbrl-lib's, at equal work, timed interleaved in one run.
+r"""This project's planner beside mbrl-lib's, at equal work, timed interleaved in one run.
 
     python benchmarks/peer_mbrl.py [--threads 1 2] [--rounds 5] [--precision float32 bfloat16]
 
@@ -20,7 +20,9 @@ old hydra, so those three go in without their dependencies), with this project b
     python3.11 -m venv /tmp/mbrl-venv
     /tmp/mbrl-venv/bin/pip install torch==2.13.0 && /tmp/mbrl-venv/bin/pip install mbrl==0.2.0
     /tmp/mbrl-venv/bin/pip install --no-deps hydra-core==1.3.8 omegaconf==2.3.0 antlr4-python3-runtime==4.9.3
-    /tmp/mbrl-venv/bin/pip install --no-deps $(grep -iE '^(gymnasium|mujoco[a-z-]*|glfw|PyOpenGL|pandas|scikit-learn|joblib|threadpoolctl|cloudpickle|Farama-Notifications|typing_extensions|python-dateutil)==' environment.lock)
+    /tmp/mbrl-venv/bin/pip install --no-deps $(grep -iE \
+        -e '^(gymnasium|mujoco[a-z-]*|glfw|PyOpenGL|pandas|scikit-learn|joblib|threadpoolctl)==' \
+        -e '^(cloudpickle|Farama-Notifications|typing_extensions|python-dateutil)==' environment.lock)
     /tmp/mbrl-venv/bin/pip install --no-deps --no-build-isolation -e .
     /tmp/mbrl-venv/bin/python benchmarks/peer_mbrl.py
 """
@@ -28,6 +30,7 @@ old hydra, so those three go in without their dependencies), with this project b
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 import sys
 import time
@@ -43,8 +46,9 @@ except ImportError as error:
     sys.exit(f"peer_mbrl: mbrl-lib is not importable here ({error}); see this script's docstring for the "
              f"throwaway venv it runs in")
 
-from hpm import envs, precision
 from planner_throughput import cpu_model, matmul_rate  # beside this script: the same reference and CPU name
+
+from hpm import envs, precision
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory
@@ -57,7 +61,7 @@ PARTICLES, CONTEXT_DIM, ENSEMBLE, HIDDEN, LAYERS = 20, 10, 5, 200, 4
 
 def model_flops_per_step(obs_dim: int, act_dim: int) -> float:
     sizes = [obs_dim + act_dim + CONTEXT_DIM] + [HIDDEN] * LAYERS + [2 * obs_dim]
-    per_row = sum(2 * a * b for a, b in zip(sizes[:-1], sizes[1:]))
+    per_row = sum(2 * a * b for a, b in itertools.pairwise(sizes))
     return per_row * CEM.population * PARTICLES * CEM.horizon * CEM.iterations
 
 

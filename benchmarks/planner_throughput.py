@@ -3,8 +3,9 @@
     python benchmarks/planner_throughput.py [--env halfcheetah] [--batches 1 8 64] [--steps 2] [--device cuda]
         [--precision float32 bfloat16]
 
-For each N (fastest of --steps planner steps): environment steps per second of MPC (CEM: horizon 30, population 200, 50 elites,
-5 iterations, 20 particles over an ensemble of 5, 4 x 200 swish model, z of size 10), the
+For each N (fastest of --steps planner steps): environment steps per second of MPC (CEM:
+horizon 30, population 200, 50 elites, 5 iterations, 20 particles over an ensemble of 5,
+4 x 200 swish model, z of size 10), the
 time spent inside the model's forward passes, their achieved FLOP rate, and that rate as a
 fraction of a dense matmul's rate in the same number format (planner.precision: the model's
 MLP in float32 or bfloat16), measured in the same run, on the same device. The CPU's model
@@ -35,10 +36,11 @@ def synchronize(device: torch.device) -> None:
 
 
 def matmul_rate(n: int = 2048, repeats: int = 5, rounds: int = 5,
-                device: torch.device = torch.device("cpu"), dtype: torch.dtype = torch.float32) -> float:
+                device: torch.device | str = "cpu", dtype: torch.dtype = torch.float32) -> float:
     """FLOP rate of an n x n matmul in `dtype`: the fastest of `rounds` averages over `repeats`
     products. The fastest, like the planner's fastest step: on a shared machine the slower
     rounds measure the neighbours, and a low reference would flatter the fractions."""
+    device = torch.device(device)
     a, b = torch.randn(n, n, device=device, dtype=dtype), torch.randn(n, n, device=device, dtype=dtype)
     a @ b
     best = float("inf")
@@ -79,7 +81,8 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     device = resolve_device(args.device)
     flags = precision.cpu_flags()
-    print(f"cpu: {cpu_model()}; bfloat16 flags: {' '.join(sorted(set(precision.NATIVE_BFLOAT16_FLAGS) & flags)) or 'none'}"
+    print(f"cpu: {cpu_model()}; bfloat16 flags: "
+          f"{' '.join(sorted(set(precision.NATIVE_BFLOAT16_FLAGS) & flags)) or 'none'}"
           f"; torch {torch.__version__}, capability {torch.backends.cpu.get_cpu_capability()}")
     for name in args.precision:
         dtype = getattr(torch, name)
@@ -98,12 +101,15 @@ def measure(args, device: torch.device, dtype: torch.dtype) -> None:
     cls = envs.env_class(args.env)
     env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
-    world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10}, DynamicsConfig())
+    world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10},
+                       DynamicsConfig())
     world.to(device).eval()
     peak = matmul_rate(args.matmul_size, device=device, dtype=dtype)
-    print(f"env {args.env}, device {device}, threads {args.threads}, rows per pass {args.rows_per_pass or 'all'}, "
-          f"precision {precision.precision_name(dtype)}, dense {args.matmul_size}^2 matmul in it: {peak / 1e9:.1f} GFLOP/s")
-    print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} {'overhead':>9}")
+    print(f"env {args.env}, device {device}, threads {args.threads}, "
+          f"rows per pass {args.rows_per_pass or 'all'}, precision {precision.precision_name(dtype)}, "
+          f"dense {args.matmul_size}^2 matmul in it: {peak / 1e9:.1f} GFLOP/s")
+    print(f"{'envs':>5} {'steps/s':>9} {'s/step':>8} {'model s/step':>12} {'GFLOP/s':>8} {'of matmul':>9} "
+          f"{'overhead':>9}")
     for n in args.batches:
         model_time = [0.0]
 

@@ -8,9 +8,10 @@ options from here by name; tests/test_catalog.py checks that the two sides agree
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 # The scale factors a setting of each env must give, in the order the env applies them.
 ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
@@ -75,6 +76,31 @@ KINDS: dict[str, MethodKind] = {
         "heads": 3,
         "warmup_iterations": 3,  # iterations in which every head learns every segment
     }),
+}
+
+
+# The type of every option above, as a JSON-schema fragment ("#/$defs/..." refer to the config
+# schema's definitions): hpm.config builds each kind's block of the config schema from KINDS and these.
+OPTION_TYPES: dict[str, dict[str, Any]] = {
+    "context_dim": {"description": "size of z", "$ref": "#/$defs/positive_int"},
+    "encoder_hidden": {"description": "the context encoder's hidden sizes", "type": "array", "minItems": 1,
+                       "items": {"$ref": "#/$defs/positive_int"}},
+    "relation_hidden": {"description": "relational head's hidden sizes; [] is linear", "type": "array",
+                        "items": {"$ref": "#/$defs/positive_int"}},
+    "top_k": {"description": "hpm: trajectory prototypes per environment prototype (Eq. 1)",
+              "$ref": "#/$defs/positive_int"},
+    "similarity": {"description": "hpm: prototype distance", "enum": ["cde", "euclidean"]},
+    "beta": {"description": "hpm: w = exp(-d / beta)", "type": "number", "exclusiveMinimum": 0},
+    "tau": {"description": "ria: w = exp(-d / tau)", "type": "number", "exclusiveMinimum": 0},
+    "relation_weight": {"type": "number", "minimum": 0},
+    "prototype_prediction_weight": {"type": "number", "minimum": 0},
+    "intervention_weight": {"type": "number", "minimum": 0},
+    "backward_weight": {"type": "number", "minimum": 0},
+    "relation_samples": {"description": "z per step in the pairwise terms", "type": "integer", "minimum": 2},
+    "intervention_samples": {"description": "(s, a) pairs the direct effect averages over",
+                             "$ref": "#/$defs/positive_int"},
+    "heads": {"description": "tmcl: prediction heads", "type": "integer", "minimum": 2},
+    "warmup_iterations": {"description": "tmcl: iterations that train every head", "type": "integer", "minimum": 0},
 }
 
 

@@ -7,6 +7,7 @@ import json
 import os
 import sys
 
+from hpm import artifacts
 from hpm.settings import parse_setting_id
 
 PRECISION_HELP = "the planner model's number format: auto, float32 or bfloat16 (config key 'planner.precision')"
@@ -140,7 +141,8 @@ def _summary(args: argparse.Namespace) -> None:
     methods = set(summary["method"])
     if {"random", "true_dynamics"} <= methods:
         for method in sorted(methods - {"random", "true_dynamics"}):
-            print(f"{method}: closes {gap_closed(summary, args.env, method):.0%} of the gap from random to true_dynamics")
+            print(f"{method}: closes {gap_closed(summary, args.env, method):.0%} "
+                  f"of the gap from random to true_dynamics")
     print()
     print(stage_times(args.results, args.env).to_markdown(index=False, floatfmt=".1f"))
     print()
@@ -225,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     summary = stages.add_parser("summary", help="test returns per method beside random actions")
     summary.add_argument("--env", required=True)
-    summary.add_argument("--results", default="results")
+    summary.add_argument("--results", default=artifacts.RESULTS)
     summary.set_defaults(run=_summary)
     return parser
 

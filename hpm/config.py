@@ -1,14 +1,15 @@
 """Config validation: one clear error naming the offending key, before any job runs.
 
-The schema (workflow/schemas/config.schema.yaml) is the single statement of what a config
-may hold; this module only applies it and words the first violation as
-``config key 'settings.factors.test': [] should be non-empty``.
+The schema (workflow/schemas/config.schema.yaml, completed from hpm.catalog by
+`config_schema`) is the single statement of what a config may hold; this module applies it and
+words the first violation as ``config key 'settings.factors.test': [] should be non-empty``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import jsonschema
 import yaml
@@ -26,16 +27,55 @@ def _key(path) -> str:
     return ".".join(str(part) for part in path) or "(top level)"
 
 
-def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT_SCHEMA) -> None:
+def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
+    """The schema file with the definitions that hpm.catalog declares: env names, a positive
+    integer per env, and each method kind's options (their types: catalog.OPTION_TYPES)."""
     with open(schema_path) as handle:
         schema = yaml.safe_load(handle)
-    validator = jsonschema.Draft202012Validator(schema)
+    defs = schema["$defs"]
+    defs["env_name"] = {"enum": list(catalog.ENV_NAMES)}
+    defs["per_env_positive_int"] = {
+        "type": "object", "additionalProperties": False, "required": list(catalog.ENV_NAMES),
+        "properties": {env: {"$ref": "#/$defs/positive_int"} for env in catalog.ENV_NAMES},
+    }
+    common = {
+        "kind": {"enum": list(catalog.KINDS)},
+        "envs": {"description": "run this entry on these envs only (default all)", "type": "array", "minItems": 1,
+                 "uniqueItems": True, "items": {"$ref": "#/$defs/env_name"}},
+    }
+    def options_of(kind: catalog.MethodKind) -> dict[str, Any]:
+        return {option: catalog.OPTION_TYPES[option] for option in kind.options}
+
+    defs["method_entry"] = {
+        "type": "object", "required": ["kind"], "properties": common,
+        # each kind takes its own options and no other
+        "allOf": [{"if": {"required": ["kind"], "properties": {"kind": {"const": name}}},
+                   "then": {"properties": {**common, **options_of(kind)}, "additionalProperties": False}}
+                  for name, kind in catalog.KINDS.items()],
+    }
+    return schema
+
+
+def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT_SCHEMA) -> None:
+    validator = jsonschema.Draft202012Validator(config_schema(schema_path))
     errors = sorted(validator.iter_errors(dict(config)), key=lambda e: (list(e.absolute_path), e.message))
     if errors:
         error = jsonschema.exceptions.best_match(errors)
         more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
-        raise ConfigError(f"invalid config: config key '{_key(error.absolute_path)}': {error.message}{more}")
+        raise ConfigError(f"invalid config: {_describe(error)}{more}")
     _check_relations(config)
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    path = list(error.absolute_path)
+    if error.validator == "additionalProperties" and len(path) == 2 and path[0] == "method_table":
+        # an option of another kind: name it, and the options this kind takes
+        kind = error.instance["kind"]
+        option = sorted(set(error.instance) - set(error.schema["properties"]))[0]
+        allowed = catalog.KINDS[kind].options
+        return (f"config key '{_key(path + [option])}': kind {kind!r} has no option {option!r} "
+                f"(its options: {', '.join(allowed) or 'none'})")
+    return f"config key '{_key(path)}': {error.message}"
 
 
 def _check_relations(config: Mapping[str, Any]) -> None:
@@ -44,12 +84,6 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
-    for name, entry in config["method_table"].items():
-        allowed = catalog.KINDS[entry["kind"]].options
-        for option in entry:
-            if option not in ("kind", "envs") and option not in allowed:
-                raise ConfigError(f"invalid config: config key 'method_table.{name}.{option}': kind {entry['kind']!r} "
-                                  f"has no option {option!r} (its options: {', '.join(allowed) or 'none'})")
     planner, model = config["planner"], config["model"]
     if planner["elites"] > planner["population"]:
         raise ConfigError(f"invalid config: config key 'planner.elites': {planner['elites']} exceeds "

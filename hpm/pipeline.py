@@ -7,9 +7,10 @@ no torch (hpm.catalog, hpm.specs): on a cluster every job parses the workflow tw
 from __future__ import annotations
 
 import json
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
-from hpm import catalog
+from hpm import artifacts, catalog
 from hpm.settings import SPLIT_FACTORS, setting_id, settings_of
 from hpm.specs import TrainConfig
 
@@ -21,7 +22,7 @@ def env_settings(config: Mapping, env: str, split: str) -> list[dict[str, float]
 
 
 def data_path(env: str, split: str, setting: Mapping[str, float]) -> str:
-    return f"results/data/{env}/{split}/{setting_id(setting)}.npz"
+    return artifacts.fill(artifacts.DATA, env=env, split=split, setting=setting_id(setting))
 
 
 def data_files(config: Mapping, env: str, split: str) -> list[str]:
@@ -67,11 +68,45 @@ def embedded_envs(config: Mapping) -> list[str]:
 
 
 def run_dir(env: str, method: str, seed: int) -> str:
-    return f"results/runs/{env}/{method}/seed{seed}"
+    return artifacts.fill(artifacts.RUN_DIR, env=env, method=method, seed=seed)
 
 
 def eval_dir(env: str, method: str, seed: int) -> str:
-    return f"results/eval/{env}/{method}/seed{seed}"
+    return artifacts.fill(artifacts.EVAL_DIR, env=env, method=method, seed=seed)
+
+
+def run_file(template: str, env: str, method: str, seed: int) -> str:
+    """One run's file: artifacts.MODEL, RETURNS, CLUSTERING, ... filled in."""
+    return artifacts.fill(template, env=env, method=method, seed=seed)
+
+
+def run_has(config: Mapping, method: str, template: str) -> bool:
+    """Whether a run of `method` makes the run file `template` (artifacts.RETURNS, MODEL, ...)."""
+    if template in (artifacts.MODEL, artifacts.TRAINING_LOG, artifacts.PREDICTION):
+        return learns_model(config, method)
+    if template in (artifacts.EMBEDDINGS, artifacts.CLUSTERING, artifacts.PCA):
+        return has_embedding(config, method)
+    if template == artifacts.RETURNS:
+        return True
+    raise ValueError(f"{template!r} is not a run file of hpm.artifacts")
+
+
+def run_files(config: Mapping, template: str) -> list[str]:
+    """The file `template` of every run that makes it, in the order of runs()."""
+    return [run_file(template, env, method, seed) for env, method, seed in runs(config)
+            if run_has(config, method, template)]
+
+
+def collected_data(config: Mapping) -> list[str]:
+    return [path for env in config["envs"] for split in DATA_SPLITS for path in data_files(config, env, split)]
+
+
+def evaluation_targets(config: Mapping) -> list[str]:
+    """Per run, the evaluation files that the report reads and that stand for the rest
+    (clustering.csv is written after pca.csv)."""
+    return [run_file(template, env, method, seed) for env, method, seed in runs(config)
+            for template in (artifacts.RETURNS, artifacts.PREDICTION, artifacts.CLUSTERING)
+            if run_has(config, method, template)]
 
 
 def _model_and_planner(config: Mapping) -> dict[str, Any]:
@@ -108,7 +143,8 @@ def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str,
     mp = _model_and_planner(config)
     return {
         "env_name": env, "method": method, "seed": int(seed), "base_seed": int(config["base_seed"]),
-        "splits": {split: env_settings(config, env, SPLIT_FACTORS[split]) for split in config["evaluation"]["return_splits"]},
+        "splits": {split: env_settings(config, env, SPLIT_FACTORS[split])
+                   for split in config["evaluation"]["return_splits"]},
         "episodes_per_setting": int(config["evaluation"]["episodes_per_setting"]),
         "episode_length": int(config["episode_length"][env]),
         "planner": mp["planner"], "history_length": mp["history_length"], "particles": mp["particles"],

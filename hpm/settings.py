@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import itertools
 import re
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 COMBINE_MODES = ("together", "grid")
 
 _PART = re.compile(r"^([a-z]+)([0-9]+(?:\.[0-9]+)?)$")
+# A whole setting id as a Snakemake wildcard constraint: <name><factor> parts joined by "_".
+SETTING_ID_PATTERN = r"[a-z]+[0-9.]+(_[a-z]+[0-9.]+)*"
 
 
 def setting_id(setting: Mapping[str, float]) -> str:
@@ -42,7 +44,7 @@ def combine_factors(
         return [{name: float(f) for name in parameters} for f in factors]
     if combine == "grid":
         return [
-            dict(zip(parameters, map(float, combo)))
+            dict(zip(parameters, map(float, combo), strict=True))
             for combo in itertools.product(factors, repeat=len(parameters))
         ]
     raise ValueError(f"unknown combine mode {combine!r}; expected one of {COMBINE_MODES}")

@@ -67,7 +67,7 @@ class TrainConfig:
         return hashlib.sha256(json.dumps(dataclasses.asdict(self), sort_keys=True).encode()).hexdigest()[:16]
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "TrainConfig":
+    def from_dict(cls, d: dict[str, Any]) -> TrainConfig:
         d = dict(d)
         d["dynamics"] = DynamicsConfig(**d.get("dynamics", {}))
         d["planner"] = CEMConfig(**d.get("planner", {}))

@@ -2,7 +2,6 @@ import os
 from pathlib import Path
 
 import pytest
-
 from workflow_runs import REPO, snakemake
 
 

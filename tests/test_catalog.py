@@ -7,14 +7,15 @@ import sys
 
 import pytest
 import yaml
+from workflow_runs import REPO, snakemake
 
 from hpm import catalog, envs
+from hpm.config import config_schema, load_config, validate_config
 from hpm.device import DEVICE_CHOICES
-from hpm.precision import PRECISION_CHOICES
 from hpm.envs.pendulum import PendulumEnv
 from hpm.methods import METHOD_KINDS
 from hpm.methods.reference import Oracle
-from workflow_runs import REPO, snakemake
+from hpm.precision import PRECISION_CHOICES
 
 
 def test_every_kind_has_a_class_with_the_catalogs_traits():
@@ -31,6 +32,8 @@ def test_class_bodies_cannot_contradict_the_catalog():
         type("Contradicting", (Oracle,), {"kind": "oracle", "has_embedding": False})
     with pytest.raises(TypeError, match="come from hpm.catalog"):
         type("Contradicting", (PendulumEnv,), {"name": "pendulum", "parameters": ("mass",)})
+    with pytest.raises(TypeError, match="kind 'oracle' is already Oracle's"):  # a class registers by its kind
+        type("Duplicate", (Oracle,), {"kind": "oracle"})
 
 
 def test_env_classes_take_their_parameters_from_the_catalog():
@@ -52,17 +55,34 @@ def enums(node):
             yield from enums(value)
 
 
-def test_schema_names_the_catalogs_envs_kinds_and_options_and_the_devices():
-    schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
-    env_lists = [e for e in enums(schema) if "pendulum" in e]
-    assert len(env_lists) == 2 and all(e == list(catalog.ENV_NAMES) for e in env_lists)
+def test_the_schema_file_declares_no_env_kind_or_option_of_its_own():
+    schema_file = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    assert not [e for e in enums(schema_file) if "pendulum" in e or "hpm" in e]
+    assert not {"env_name", "per_env_positive_int", "method_entry"} & set(schema_file["$defs"])
+
+
+def test_schema_takes_envs_kinds_and_each_kinds_options_from_the_catalog():
+    schema = config_schema()
+    assert schema["$defs"]["env_name"]["enum"] == list(catalog.ENV_NAMES)
     assert schema["$defs"]["per_env_positive_int"]["required"] == list(catalog.ENV_NAMES)
-    entry = schema["properties"]["method_table"]["additionalProperties"]["properties"]
-    assert entry["kind"]["enum"] == list(catalog.KINDS)
-    options = {option for kind in catalog.KINDS.values() for option in kind.options}
-    assert set(entry) - {"kind", "envs"} == options
+    entry = schema["$defs"]["method_entry"]
+    assert entry["properties"]["kind"]["enum"] == list(catalog.KINDS)
+    blocks = {block["if"]["properties"]["kind"]["const"]: block["then"] for block in entry["allOf"]}
+    assert list(blocks) == list(catalog.KINDS)
+    for kind, block in blocks.items():
+        assert set(block["properties"]) - {"kind", "envs"} == set(catalog.KINDS[kind].options), kind
+        assert block["additionalProperties"] is False
+    # every option has a type, and no type is left without an option
+    assert set(catalog.OPTION_TYPES) == {option for kind in catalog.KINDS.values() for option in kind.options}
     assert schema["properties"]["device"]["enum"] == list(DEVICE_CHOICES)  # what resolve_device accepts
     assert schema["properties"]["planner"]["properties"]["precision"]["enum"] == list(PRECISION_CHOICES)
+
+
+def test_each_kinds_defaults_pass_its_own_option_types():
+    config = load_config(REPO / "config.yaml")
+    config["method_table"] = {name: {"kind": name, **kind.options} for name, kind in catalog.KINDS.items()}
+    config["methods"] = list(catalog.KINDS)
+    validate_config(config)
 
 
 def test_workflow_parses_and_plans_without_torch(tmp_path):

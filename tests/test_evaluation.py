@@ -43,7 +43,8 @@ def test_stage_times_add_up_benchmark_files(tmp_path):
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(f"s\th:m:s\n{seconds}\t0:00:10\n")
     table = stage_times(tmp_path, "pendulum").set_index("stage")
-    assert table.loc["train", "jobs"] == 2 and table.loc["train", "total_s"] == 40 and table.loc["train", "mean_s"] == 20
+    assert (table.loc["train", "jobs"] == 2 and table.loc["train", "total_s"] == 40
+            and table.loc["train", "mean_s"] == 20)
     assert table.loc["returns", "total_s"] == 5
     with pytest.raises(FileNotFoundError, match="no benchmark files for 'ant'"):
         stage_times(tmp_path, "ant")

@@ -236,7 +236,8 @@ def tmcl_world_with_known_heads():
 def test_tmcl_trains_only_each_segments_lowest_loss_head():
     w = tmcl_world_with_known_heads()
     batch = random_batch(members=2, segments=3, steps=2)
-    batch.next_obs = batch.obs + torch.tensor([0.0, 1.0, 2.0])[None, :, None, None].expand(2, 3, 2, OBS)  # delta = segment index
+    # delta = segment index
+    batch.next_obs = batch.obs + torch.tensor([0.0, 1.0, 2.0])[None, :, None, None].expand(2, 3, 2, OBS)
     w.method.prepare_fit(5, None)
     loss = w.method.loss(w.dynamics, batch)["total"]
     w.dynamics.zero_grad()

@@ -137,7 +137,7 @@ def test_context_encoder_is_trained_by_the_prediction_loss(initial_data):
     before = [p.detach().clone() for p in world.method.encoder.parameters()]
     optimizer = torch.optim.Adam(world.parameters(), lr=1e-3)
     loop.fit(world, optimizer, TransitionSet.from_episodes(initial_data, 10), config, np.random.default_rng(0))
-    assert all(not torch.equal(b, a) for b, a in zip(before, world.method.encoder.parameters()))
+    assert all(not torch.equal(b, a) for b, a in zip(before, world.method.encoder.parameters(), strict=True))
 
 
 def test_histories_hold_the_previous_pairs(initial_data):

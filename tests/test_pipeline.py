@@ -9,13 +9,13 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from workflow_runs import REPO, SMOKE, slice_configs, snakemake
 
 import hpm.pipeline as pipeline
+from hpm import precision
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
-from hpm import precision
 from hpm.evaluation.clustering import SCORE_COLUMNS
-from workflow_runs import REPO, SMOKE, slice_configs, snakemake
 
 pytestmark = pytest.mark.pipeline
 
@@ -23,7 +23,8 @@ pytestmark = pytest.mark.pipeline
 def expected_data_files():
     config = load_config(REPO / "config.yaml", SMOKE)
     return {
-        path for env in config["envs"] for split in pipeline.DATA_SPLITS for path in pipeline.data_files(config, env, split)
+        path for env in config["envs"] for split in pipeline.DATA_SPLITS
+        for path in pipeline.data_files(config, env, split)
     }, config
 
 
@@ -137,6 +138,9 @@ def test_smoke_run_reports_every_table_and_figure(smoke_run):
     snakemake(smoke_run, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 100_000 and "pca_pendulum.png" in html and "claims.csv" in html
+    # The landing page (workflow/report/workflow.rst) shows the claims and the paper-vs-measured table.
+    assert "judged on this run" in html and all(claim in html for claim in claims["claim"])
+    assert "Problems with" not in html and "System Message" not in html  # docutils read both tables
 
 
 def run(cwd, *command):

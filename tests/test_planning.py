@@ -71,7 +71,7 @@ def test_true_pendulum_step_matches_the_env():
 def random_action_returns(name, settings, seeds, steps):
     """Return of uniform random actions over `steps` steps, per (setting, seed)."""
     returns = []
-    for setting, seed in zip(settings, seeds):
+    for setting, seed in zip(settings, seeds, strict=True):
         env = envs.make(name, setting, seed=seed)
         env.reset()
         rng = np.random.default_rng(seed)
@@ -156,8 +156,8 @@ def test_true_dynamics_planner_runs_the_halfcheetah_forward():
     settings = [{"mass": 1.0, "damping": 1.0}, {"mass": 1.5, "damping": 0.5}]
     seeds = [0, 1]
     planner = CEMConfig(horizon=10, population=50, elites=10, iterations=3)
-    planned = run_episodes("halfcheetah", settings, 30, MPC(true_objective_factory("halfcheetah", settings), planner, 6),
-                           seeds, 10)
+    planned = run_episodes("halfcheetah", settings, 30,
+                           MPC(true_objective_factory("halfcheetah", settings), planner, 6), seeds, 10)
     random_returns = random_action_returns("halfcheetah", settings, seeds, 30)
     planned_returns = [e.rewards.sum() for e in planned]
     # about 60 against -8 to -17 over 30 steps: it runs forward, random actions flail

@@ -5,6 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from workflow_runs import REPO, SMOKE
 
 import hpm.training.loop as loop
 from hpm import cli, envs, precision
@@ -16,7 +17,6 @@ from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.rollouts import ModelRollout
 from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
-from workflow_runs import REPO, SMOKE
 
 SKYLAKE = {"fpu", "avx2", "avx512f", "avx512bw", "avx512vl"}  # AVX-512 without bfloat16
 SAPPHIRE_RAPIDS = SKYLAKE | {"avx512_bf16", "amx_bf16", "amx_tile"}
@@ -37,7 +37,8 @@ def test_auto_and_bfloat16_follow_the_cpu_flags():
     assert precision.resolve_precision("auto", "cpu", flags=SAPPHIRE_RAPIDS) == torch.bfloat16
     assert precision.resolve_precision("bfloat16", "cpu", flags={"avx512_bf16"}) == torch.bfloat16
     with pytest.raises(ValueError, match="config key 'planner.precision': 'bfloat16' asked for, but this CPU has "
-                                         "neither of the flags amx_bf16 nor avx512_bf16.*set planner.precision to float32"):
+                                         "neither of the flags amx_bf16 nor avx512_bf16.*"
+                                         "set planner.precision to float32"):
         precision.resolve_precision("bfloat16", "cpu", flags=SKYLAKE)
     with pytest.raises(ValueError, match="'half' is not one of auto, float32, bfloat16"):
         precision.resolve_precision("half", "cpu")

@@ -42,8 +42,8 @@ def test_the_splice_updates_a_block_after_its_source_changes(tmp_path, capsys):
     assert readme.main(["--root", str(tmp_path), "README.md"]) == 0
     assert "| 2 |" in page.read_text() and "| 1 |" not in page.read_text()
     assert page.read_text().endswith(f"{END}\n\nprose after\n")
-    checked = subprocess.run([sys.executable, "-m", "hpm.report.readme", "--root", str(tmp_path), "README.md", "--check"],
-                             capture_output=True, text=True)
+    checked = subprocess.run([sys.executable, "-m", "hpm.report.readme", "--root", str(tmp_path), "README.md",
+                              "--check"], capture_output=True, text=True)
     assert checked.returncode == 0, checked.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["README.md", "docs"]  # no temporary file left
 

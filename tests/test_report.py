@@ -113,8 +113,10 @@ def test_clustering_verdict_needs_separate_intervals():
 
 def test_float_noise_is_shown_as_zero(tmp_path):
     table = pd.DataFrame({"method": ["tmcl", "hpm"], "ami": [6.737e-16, 0.25]})
-    tables.write_table(table, tmp_path / "t")
-    assert "e-16" not in (tmp_path / "t.md").read_text() and "6.737e-16" in (tmp_path / "t.csv").read_text()
+    tables.write_table(table, tmp_path, "clustering")
+    assert "e-16" not in (tmp_path / "clustering.md").read_text()
+    assert "e-16" not in (tmp_path / "clustering.tex").read_text()
+    assert "6.737e-16" in (tmp_path / "clustering.csv").read_text()
 
 
 def test_a_pca_figure_of_an_env_without_embeddings_is_refused(tmp_path):

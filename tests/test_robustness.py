@@ -8,7 +8,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from workflow_runs import metric_bytes, slice_configs, snakemake, snakemake_command, subset
 
 pytestmark = pytest.mark.pipeline
@@ -42,7 +41,8 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
     runs = tmp_path / "results" / "runs" / "pendulum"
 
     def mid_training():
-        return [d for d in runs.glob("*/seed0") if (d / "checkpoint" / "last.pt").exists() and not (d / "model.pt").exists()]
+        return [d for d in runs.glob("*/seed0")
+                if (d / "checkpoint" / "last.pt").exists() and not (d / "model.pt").exists()]
 
     deadline = time.monotonic() + 300
     while not mid_training() and process.poll() is None and time.monotonic() < deadline:

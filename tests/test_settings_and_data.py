@@ -28,7 +28,8 @@ def test_setting_id_round_trip():
 
 def test_derived_seeds_depend_on_every_part():
     assert derive_seed(0, "collect", "ant") == derive_seed(0, "collect", "ant")
-    assert len({derive_seed(0, "collect", "ant"), derive_seed(1, "collect", "ant"), derive_seed(0, "collect", "hopper")}) == 3
+    assert len({derive_seed(0, "collect", "ant"), derive_seed(1, "collect", "ant"),
+                derive_seed(0, "collect", "hopper")}) == 3
 
 
 def collect(setting=None, split="train", base_seed=0):

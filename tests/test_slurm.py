@@ -1,5 +1,7 @@
-"""The smoke preset through a real Slurm scheduler: a single-node cluster started on this
-machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm.
+"""A slice of the smoke preset through a real Slurm scheduler: a single-node cluster started on
+this machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm.
+The slice has every rule, an env whose true_dynamics job has no inputs (a Slurm job of its own)
+and one whose jobs form a group; its numbers must be the local smoke run's, file for file.
 
 Smoke jobs last seconds, and each Slurm job starts a Snakemake job step that parses the
 workflow before it runs the stage; so the test groups each env's jobs into one Slurm job
@@ -11,11 +13,11 @@ import subprocess
 import time
 
 import pytest
-
-from workflow_runs import REPO, metric_bytes, snakemake
+from workflow_runs import REPO, metric_bytes, slice_configs, snakemake, subset
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.slurm]
 CLUSTER = REPO / ".ci" / "slurm-cluster.sh"
+SLICE = {"envs": ["pendulum", "swimmer"], "methods": ["vanilla", "true_dynamics", "hpm"]}
 
 
 @pytest.fixture(scope="module")
@@ -53,13 +55,14 @@ def slurm_job_of_each_log(workdir) -> dict[str, str | None]:
     return found
 
 
-def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_cluster, tmp_path, capsys):
-    dry = snakemake(tmp_path, "-n", "all").stdout
+def test_smoke_slice_through_slurm_matches_the_local_run(smoke_run, slurm_cluster, tmp_path, capsys):
+    configs = slice_configs(tmp_path, **SLICE)
+    dry = snakemake(tmp_path, "-n", "all", configfiles=configs).stdout
     planned = int(re.search(r"^total\s+(\d+)$", dry, re.MULTILINE).group(1))
     started = time.monotonic()
     # Jobs here last seconds: first poll Slurm after 2 s rather than the profile's cluster-friendly 40.
     snakemake(tmp_path, "all", "--profile", str(REPO / "workflow" / "profiles" / "slurm"),
-              "--slurm-init-seconds-before-status-checks", "2", *SMALL_JOB_GROUPS)
+              "--slurm-init-seconds-before-status-checks", "2", *SMALL_JOB_GROUPS, configfiles=configs)
     wall = time.monotonic() - started
     # Every job but `all` (a local rule) ran its stage inside a Slurm job that completed.
     where = slurm_job_of_each_log(tmp_path)
@@ -69,6 +72,8 @@ def test_smoke_preset_through_slurm_matches_the_local_run(smoke_run, slurm_clust
     assert slurm_jobs <= completed_slurm_jobs(slurm_cluster, tmp_path)
     assert (tmp_path / "results" / "tables" / "claims.csv").exists()
     # The same numbers as the local run, file for file.
-    assert metric_bytes(tmp_path) == metric_bytes(smoke_run)
+    produced = metric_bytes(tmp_path)
+    assert len(produced) == 2 * (3 + 2 + 3)  # per env: returns x3, prediction x2, hpm's z, clustering, pca
+    assert produced == subset(metric_bytes(smoke_run), produced)
     with capsys.disabled():
-        print(f"\nsmoke preset through Slurm: {planned} jobs as {len(slurm_jobs)} Slurm jobs in {wall:.0f} s")
+        print(f"\nsmoke slice through Slurm: {planned} jobs as {len(slurm_jobs)} Slurm jobs in {wall:.0f} s")

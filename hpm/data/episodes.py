@@ -59,7 +59,7 @@ class Episodes:
             )
 
     @classmethod
-    def load(cls, path: str | Path) -> "Episodes":
+    def load(cls, path: str | Path) -> Episodes:
         path = Path(path)
         if not path.is_file():
             raise DataFileError(f"data file {path} does not exist")
@@ -67,7 +67,8 @@ class Episodes:
             with np.load(path, allow_pickle=False) as data:
                 fields = {name: data[name] for name in data.files}
         except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
-            raise DataFileError(f"data file {path} is unreadable ({error}); delete it and rerun its collect job") from error
+            raise DataFileError(f"data file {path} is unreadable ({error}); "
+                                f"delete it and rerun its collect job") from error
         required = ARRAY_FIELDS + ("env", "split", "setting_names", "setting_factors", "seed")
         missing = [name for name in required if name not in fields]
         if missing:
@@ -82,7 +83,7 @@ class Episodes:
         return cls(
             env=str(fields["env"]),
             split=str(fields["split"]),
-            setting=dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]))),
+            setting=dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]), strict=True)),
             seed=int(fields["seed"]),
             **{name: fields[name] for name in ARRAY_FIELDS},
         )

@@ -7,8 +7,8 @@ oldest first, zero-padded at the start of an episode (docs/upstream.md: K = 10).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import torch
@@ -46,7 +46,7 @@ class TransitionSet:
     def __len__(self) -> int:
         return len(self.observations)
 
-    def to(self, device: torch.device | str) -> "TransitionSet":
+    def to(self, device: torch.device | str) -> TransitionSet:
         """The same transitions with every tensor on `device`."""
         return dataclasses.replace(self, **{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)
                                             if isinstance(getattr(self, f.name), torch.Tensor)})
@@ -56,7 +56,7 @@ class TransitionSet:
         return int(self.trajectory.max()) + 1 if len(self) else 0
 
     @classmethod
-    def from_episodes(cls, files: Sequence[Episodes], history_length: int) -> "TransitionSet":
+    def from_episodes(cls, files: Sequence[Episodes], history_length: int) -> TransitionSet:
         if not files:
             raise ValueError("no episode data to build transitions from")
         settings, parts = [], {k: [] for k in ("obs", "act", "next", "hist", "traj", "setting", "logf", "t")}

@@ -6,19 +6,23 @@
 
 from __future__ import annotations
 
-from typing import Mapping
+import importlib
+import pkgutil
+from collections.abc import Mapping
 
 import torch
 
 from hpm.catalog import ENV_NAMES
-from hpm.envs.base import PerturbedEnv, SettingError
-from hpm.envs.locomotion import AntEnv, HalfCheetahEnv, HopperEnv, SlimHumanoidEnv, SwimmerEnv
-from hpm.envs.pendulum import PendulumEnv
+from hpm.envs.base import ENV_CLASSES, PerturbedEnv, SettingError
 
-ENVS: dict[str, type[PerturbedEnv]] = {
-    cls.name: cls
-    for cls in (PendulumEnv, HalfCheetahEnv, SwimmerEnv, AntEnv, SlimHumanoidEnv, HopperEnv)
-}
+for _module in pkgutil.iter_modules(__path__):  # each env class registers itself by its name
+    importlib.import_module(f"{__name__}.{_module.name}")
+
+_missing = [name for name in ENV_NAMES if name not in ENV_CLASSES]
+if _missing:
+    raise ImportError(f"hpm.catalog declares env(s) {', '.join(_missing)} but no module of hpm.envs defines them")
+# in the catalog's order
+ENVS: dict[str, type[PerturbedEnv]] = {name: ENV_CLASSES[name] for name in ENV_NAMES}
 
 
 def env_class(name: str) -> type[PerturbedEnv]:

@@ -11,7 +11,8 @@ Every environment here wraps an unwrapped gymnasium env, so that:
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar, Mapping
+from collections.abc import Mapping
+from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
@@ -23,6 +24,11 @@ from hpm import catalog
 
 class SettingError(ValueError):
     """A setting that names unknown parameters, misses one, or has a factor that is not > 0."""
+
+
+# name -> class: every PerturbedEnv subclass that declares a `name` registers itself here when its
+# module is imported (hpm.envs imports every module of the package).
+ENV_CLASSES: dict[str, type[PerturbedEnv]] = {}
 
 
 class PerturbedEnv(gymnasium.Env):
@@ -41,6 +47,9 @@ class PerturbedEnv(gymnasium.Env):
             if "parameters" in cls.__dict__:
                 raise TypeError(f"{cls.__name__}: parameters come from hpm.catalog, not the class body")
             cls.parameters = catalog.env_parameters(cls.name)
+            if cls.name in ENV_CLASSES:
+                raise TypeError(f"{cls.__name__}: env {cls.name!r} is already {ENV_CLASSES[cls.name].__name__}'s")
+            ENV_CLASSES[cls.name] = cls
 
     def __init__(
         self,
@@ -83,7 +92,8 @@ class PerturbedEnv(gymnasium.Env):
         checked = {}
         for name in cls.parameters:
             factor = setting[name]
-            if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor <= 0:
+            if (isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor)
+                    or factor <= 0):
                 raise SettingError(f"{cls.name}: factor for {name!r} must be a number > 0, got {factor!r}")
             checked[name] = float(factor)
         return checked

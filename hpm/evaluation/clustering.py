@@ -109,5 +109,6 @@ def evaluate_clustering(embeddings: pd.DataFrame, seed: int = 0) -> tuple[pd.Dat
                        "logreg_accuracy": logistic_accuracy(z, labels, trajectories, seed),
                        "log_factor_r2": log_factor_r2(z, labels)})
         pc = pca_coordinates(z)
-        coordinates.append(part[keys + ["split", "setting", "trajectory", "timestep"]].assign(pc1=pc[:, 0], pc2=pc[:, 1]))
+        coordinates.append(part[keys + ["split", "setting", "trajectory", "timestep"]]
+                           .assign(pc1=pc[:, 0], pc2=pc[:, 1]))
     return pd.DataFrame(scores), pd.concat(coordinates, ignore_index=True)

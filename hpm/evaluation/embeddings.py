@@ -6,7 +6,7 @@ the collect stage's heldout (training settings) and test splits, which no model 
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import pandas as pd
 import torch
@@ -36,7 +36,8 @@ def evaluate_embeddings(env_name: str, method: str, seed: int, world, splits: di
     parts = []
     for split, files in splits.items():
         table = split_embeddings(world, files, history_length, stride)
-        for position, (key, value) in enumerate({"env": env_name, "method": method, "seed": seed, "split": split}.items()):
+        for position, (key, value) in enumerate({"env": env_name, "method": method, "seed": seed,
+                                                 "split": split}.items()):
             table.insert(position, key, value)
         parts.append(table)
     return pd.concat(parts, ignore_index=True)

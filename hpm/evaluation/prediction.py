@@ -7,7 +7,7 @@ fixed over the rollout) and is compared with the recorded s_{t+h}.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import pandas as pd
 import torch

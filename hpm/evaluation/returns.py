@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -42,5 +42,5 @@ def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, spli
     return pd.DataFrame([
         {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
          "return": float(e.rewards.sum()), "planner_precision": precision}
-        for (split, s, k), e in zip(jobs, episodes)
+        for (split, s, k), e in zip(jobs, episodes, strict=True)
     ])

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hpm import artifacts
 from hpm.data.episodes import Episodes
 from hpm.settings import setting_id
 
@@ -45,8 +46,9 @@ def gap_closed(summary: pd.DataFrame, env: str, method: str, lower: str = "rando
 def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Every returns.csv of an env plus the random-action returns of its test data."""
     results_dir = Path(results_dir)
-    tables = [pd.read_csv(p) for p in sorted((results_dir / "eval" / env).glob("*/seed*/returns.csv"))]
-    files = [Episodes.load(p) for p in sorted((results_dir / "data" / env / "test").glob("*.npz"))]
+    tables = [pd.read_csv(p) for p in sorted(results_dir.glob(artifacts.pattern(artifacts.RETURNS, env=env)))]
+    files = [Episodes.load(p) for p in
+             sorted(results_dir.glob(artifacts.pattern(artifacts.DATA, env=env, split="test")))]
     if not tables or not files:
         raise FileNotFoundError(f"no returns.csv or test data for {env!r} under {results_dir}")
     return pd.concat(tables + [random_action_returns(files)], ignore_index=True)
@@ -60,7 +62,7 @@ def _benchmark_seconds(path: Path) -> float:
 def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Per stage: jobs, total and mean wall seconds, from Snakemake's benchmark files of an env."""
     rows = []
-    for path in sorted(Path(results_dir, "benchmarks").glob(f"*/{env}/**/*.tsv")):
+    for path in sorted(Path(results_dir).glob(artifacts.pattern(artifacts.benchmark("*", f"{env}/**/*")))):
         stage = path.relative_to(Path(results_dir, "benchmarks")).parts[0]
         rows.append({"stage": stage, "seconds": _benchmark_seconds(path)})
     if not rows:
@@ -73,7 +75,8 @@ def method_times(results_dir: str | Path, env: str, stage: str = "train") -> pd.
     """Per method: jobs, mean and max wall seconds of one stage (default: training), from the
     benchmark files results/benchmarks/{stage}/{env}/{method}/seed{seed}.tsv."""
     rows = [{"method": path.parent.name, "seconds": _benchmark_seconds(path)}
-            for path in sorted(Path(results_dir, "benchmarks", stage, env).glob("*/seed*.tsv"))]
+            for path in sorted(Path(results_dir).glob(artifacts.pattern(artifacts.benchmark(stage, artifacts.RUN_KEY),
+                                                                          env=env)))]
     if not rows:
         raise FileNotFoundError(f"no {stage} benchmark files for {env!r} under {results_dir}/benchmarks")
     return pd.DataFrame(rows).groupby("method")["seconds"].agg(seeds="count", mean_s="mean", max_s="max").reset_index()

@@ -1,26 +1,28 @@
-"""The method table: kind name -> Method class. A new method is one module, an entry here, and
-its traits and options in hpm.catalog.KINDS."""
+"""The methods: kind name -> Method class. A new method is one module in this package (a Method
+subclass with a `kind`), its traits and options in hpm.catalog.KINDS, and a config entry; the
+class registers itself by its kind when the module below imports it."""
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from typing import Any
 
 from hpm import catalog
-from hpm.methods.base import Batch, Dims, Method
-from hpm.methods.cadm import CaDM
-from hpm.methods.hpm import HPM
-from hpm.methods.reference import Oracle, PredictionContext, TrueDynamics, Vanilla
-from hpm.methods.ria import RIA
-from hpm.methods.tmcl import TMCL
+from hpm.methods.base import METHOD_CLASSES, Batch, Dims, Method
 
-METHOD_KINDS: dict[str, type[Method]] = {
-    cls.kind: cls for cls in (Vanilla, Oracle, PredictionContext, TrueDynamics, HPM, RIA, CaDM, TMCL)
-}
+for _module in pkgutil.iter_modules(__path__):
+    importlib.import_module(f"{__name__}.{_module.name}")
+
+METHOD_KINDS: dict[str, type[Method]] = METHOD_CLASSES
 
 
 def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None, dynamics_config=None) -> Method:
     catalog.method_kind(kind)  # an unknown kind: the error names the known ones
-    cls = METHOD_KINDS[kind]
+    try:
+        cls = METHOD_KINDS[kind]
+    except KeyError:
+        raise ValueError(f"method kind {kind!r} is in hpm.catalog but no module of hpm.methods declares it") from None
     return cls(dims, options or {}, dynamics_config)
 
 

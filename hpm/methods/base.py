@@ -18,8 +18,9 @@ Options come from the config's method table; hpm.catalog declares every option a
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar
 
 import torch
 from torch import nn
@@ -65,6 +66,11 @@ class Batch:
         return z[:, :, None].expand(-1, -1, self.segment_length, -1).flatten(1, 2)
 
 
+# kind -> class: every Method subclass that declares a `kind` registers itself here when its
+# module is imported (hpm.methods imports every module of the package).
+METHOD_CLASSES: dict[str, type[Method]] = {}
+
+
 class Method(nn.Module):
     kind: ClassVar[str]
     # bound from hpm.catalog by `kind` when a subclass declares one
@@ -79,8 +85,11 @@ class Method(nn.Module):
             if overridden:
                 raise TypeError(f"{cls.__name__}: {', '.join(overridden)} come from hpm.catalog, not the class body")
             declared = catalog.method_kind(cls.kind)
+            if cls.kind in METHOD_CLASSES:
+                raise TypeError(f"{cls.__name__}: kind {cls.kind!r} is already {METHOD_CLASSES[cls.kind].__name__}'s")
             cls.learns_model, cls.has_embedding = declared.learns_model, declared.has_embedding
             cls.defaults = declared.options
+            METHOD_CLASSES[cls.kind] = cls
 
     def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
         super().__init__()

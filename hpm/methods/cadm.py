@@ -1,4 +1,5 @@
-"""CaDM (Lee et al., 2020; docs/upstream.md, "Models"; our choices: docs/methods.md): a backward dynamics model beside the forward one.
+"""CaDM (Lee et al., 2020; docs/upstream.md, "Models"; our choices: docs/methods.md): a
+backward dynamics model beside the forward one.
 
 The backward model predicts s_t from (s_{t+1}, a_t, z); its loss trains the encoder's z
 together with the forward prediction loss: total = forward + backward_weight * backward.

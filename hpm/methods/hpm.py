@@ -13,8 +13,15 @@ import torch
 from torch import nn
 
 from hpm.methods.base import Batch, EncoderMethod
-from hpm.methods.relational import (RelationHead, direct_effect_distance, euclidean_distance, intervention_inputs,
-                                    relation_subset, relational_loss, similarity)
+from hpm.methods.relational import (
+    RelationHead,
+    direct_effect_distance,
+    euclidean_distance,
+    intervention_inputs,
+    relation_subset,
+    relational_loss,
+    similarity,
+)
 
 
 def environment_prototypes(trajectory_prototypes: torch.Tensor, weights: torch.Tensor, k: int) -> torch.Tensor:

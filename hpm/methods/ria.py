@@ -1,4 +1,5 @@
-"""RIA (Guo et al., 2021; docs/upstream.md, "Models"; our choices: docs/methods.md): relational intervention among the z of a batch.
+"""RIA (Guo et al., 2021; docs/upstream.md, "Models"; our choices: docs/methods.md):
+relational intervention among the z of a batch.
 
 RIA keeps CaDM's backward model (its code is forked from CaDM's): the prediction loss is
 forward + 0.5 backward. For pairs of z, the distance d is the direct effect of swapping one
@@ -14,8 +15,14 @@ import torch
 
 from hpm.methods.base import Batch
 from hpm.methods.cadm import CaDM
-from hpm.methods.relational import (RelationHead, direct_effect_distance, intervention_inputs, relation_subset,
-                                    relational_loss, similarity)
+from hpm.methods.relational import (
+    RelationHead,
+    direct_effect_distance,
+    intervention_inputs,
+    relation_subset,
+    relational_loss,
+    similarity,
+)
 
 
 class RIA(CaDM):

@@ -1,4 +1,5 @@
-"""TMCL (Seo et al., 2020; docs/upstream.md, "Models"; our choices: docs/methods.md), the no-adaptation version the paper compares with.
+"""TMCL (Seo et al., 2020; docs/upstream.md, "Models"; our choices: docs/methods.md), the
+no-adaptation version the paper compares with.
 
 A context encoder's z feeds a dynamics trunk with several prediction heads. Training is
 winner-takes-all per trajectory segment: only the head with the lowest loss on a segment

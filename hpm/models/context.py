@@ -16,7 +16,7 @@ class ContextEncoder(nn.Module):
         self.context_dim = context_dim
 
     @classmethod
-    def for_dims(cls, dims, options) -> "ContextEncoder":
+    def for_dims(cls, dims, options) -> ContextEncoder:
         """The encoder a method's options ask for (context_dim, encoder_hidden)."""
         return cls(dims.history_length, dims.obs_dim + dims.act_dim, int(options["context_dim"]),
                    tuple(options["encoder_hidden"]))

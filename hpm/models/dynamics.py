@@ -60,7 +60,7 @@ class DynamicsModel(nn.Module):
     def ensemble_size(self) -> int:
         return self.config.ensemble_size
 
-    def for_planning(self, dtype: torch.dtype) -> "DynamicsModel":
+    def for_planning(self, dtype: torch.dtype) -> DynamicsModel:
         """This model for the planner in `dtype`: itself for float32, else a frozen copy whose
         MLP weights are cast once (not per call). Only the MLP runs in `dtype`: inputs are
         normalised in float32 and cast, outputs cast back, so the log-variance bounds, the

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import torch
@@ -49,7 +50,7 @@ class EnsembleMLP(nn.Module):
         if activation_name not in _ACTIVATION_FUNCTIONS:
             activation(activation_name)  # raises the error naming the known activations
         sizes = [in_features] + [hidden] * layers + [out_features]
-        self.layers = nn.ModuleList(EnsembleLinear(ensemble_size, a, b) for a, b in zip(sizes[:-1], sizes[1:]))
+        self.layers = nn.ModuleList(EnsembleLinear(ensemble_size, a, b) for a, b in itertools.pairwise(sizes))
         self.activation_name = activation_name
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -63,7 +64,7 @@ class EnsembleMLP(nn.Module):
 def mlp(in_features: int, hidden: list[int], out_features: int, activation_name: str) -> nn.Sequential:
     sizes = [in_features] + list(hidden)
     blocks: list[nn.Module] = []
-    for a, b in zip(sizes[:-1], sizes[1:]):
+    for a, b in itertools.pairwise(sizes):
         blocks += [nn.Linear(a, b), activation(activation_name)]
     blocks.append(nn.Linear(sizes[-1], out_features))
     return nn.Sequential(*blocks)

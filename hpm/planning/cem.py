@@ -9,12 +9,11 @@ is optimised alone or with others.
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 
 from hpm.specs import CEMConfig
-
 
 Objective = Callable[[torch.Tensor], torch.Tensor]  # (N, P, H, A) -> (N, P) values to maximise
 

@@ -7,7 +7,7 @@ step as the next warm start.
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import torch
@@ -77,7 +77,7 @@ def run_episodes(env_name: str, settings: Sequence[dict[str, float]], episode_le
     """One closed-loop episode per setting, all envs advanced together; env i reset with seeds[i]."""
     batch = [envs.make(env_name, s, episode_length=episode_length) for s in settings]
     n = len(batch)
-    obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(batch, seeds)])
+    obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(batch, seeds, strict=True)])
     obs_dim, act_dim = obs.shape[1], batch[0].action_space.shape[0]
     histories = np.zeros((n, history_length, obs_dim + act_dim))
     log_factors = torch.as_tensor(np.log([list(env.setting.values()) for env in batch]), dtype=torch.float32)
@@ -88,7 +88,7 @@ def run_episodes(env_name: str, settings: Sequence[dict[str, float]], episode_le
         actions = policy.act(torch.as_tensor(obs, dtype=torch.float32),
                              torch.as_tensor(histories, dtype=torch.float32), log_factors).double().numpy()
         actions = np.clip(actions, -1.0, 1.0)
-        steps = [env.step(a) for env, a in zip(batch, actions)]
+        steps = [env.step(a) for env, a in zip(batch, actions, strict=True)]
         next_obs = np.stack([s[0] for s in steps])
         record["obs"][:, t], record["act"][:, t], record["next"][:, t] = obs, actions, next_obs
         record["rew"][:, t] = [s[1] for s in steps]
@@ -99,5 +99,5 @@ def run_episodes(env_name: str, settings: Sequence[dict[str, float]], episode_le
                  observations=record["obs"][i], actions=record["act"][i], rewards=record["rew"][i],
                  next_observations=record["next"][i], episode=np.zeros(episode_length, dtype=np.int64),
                  timestep=np.arange(episode_length, dtype=np.int64))
-        for i, (env, seed) in enumerate(zip(batch, seeds))
+        for i, (env, seed) in enumerate(zip(batch, seeds, strict=True))
     ]

@@ -6,7 +6,7 @@ horizon step (per group of envs, where the rows of a pass are bounded).
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import mujoco
 import mujoco.rollout
@@ -37,7 +37,8 @@ class ModelRollout:
     def __init__(self, dynamics, reward_fn: RewardFn, particles: int, rows_per_pass: int = 0,
                  dtype: torch.dtype = torch.float32):
         if particles % dynamics.ensemble_size:
-            raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size ({dynamics.ensemble_size})")
+            raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size "
+                             f"({dynamics.ensemble_size})")
         self.dynamics, self.reward_fn, self.particles = dynamics.for_planning(dtype), reward_fn, particles
         self.rows_per_pass = rows_per_pass
 
@@ -132,8 +133,8 @@ class SimulatorRollout:
         observed, diverged = [], []
         for g in env_slices(n, p, self.rollouts_per_call):
             envs = self.batch[g]
-            start = np.concatenate([env.simulator_states(o[None]) for env, o in zip(envs, obs[g])])
-            controls = np.stack([env.controls(a) for env, a in zip(envs, actions[g])])  # (G, P, H, nu)
+            start = np.concatenate([env.simulator_states(o[None]) for env, o in zip(envs, obs[g], strict=True)])
+            controls = np.stack([env.controls(a) for env, a in zip(envs, actions[g], strict=True)])  # (G, P, H, nu)
             controls = np.repeat(controls.reshape(len(envs) * p, horizon, -1), self.frame_skip, axis=1)
             models = [env.base.model for env in envs for _ in range(p)]
             states, _ = mujoco.rollout.rollout(models, self.data, np.repeat(start, p, axis=0), controls)

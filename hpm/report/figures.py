@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from hpm import artifacts  # noqa: E402
 from hpm.io import atomic_path  # noqa: E402
 from hpm.report import paper  # noqa: E402
 
@@ -32,10 +33,10 @@ def ordered(methods) -> list[str]:
 def save(fig, stem: Path) -> list[Path]:
     fig.tight_layout()
     written = []
-    for suffix in (".png", ".pdf"):
-        path = stem.with_suffix(suffix)
+    for ext in artifacts.FIGURE_FORMATS:
+        path = stem.with_suffix(f".{ext}")
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=suffix[1:], dpi=120, bbox_inches="tight")
+            fig.savefig(tmp, format=ext, dpi=120, bbox_inches="tight")
         written.append(path)
     plt.close(fig)
     return written
@@ -73,7 +74,7 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
             else:
                 settings = sorted(points["setting"].unique(), key=_factor)
                 colours = plt.cm.viridis(np.linspace(0, 1, len(settings)))
-                for setting, colour in zip(settings, colours):
+                for setting, colour in zip(settings, colours, strict=True):
                     sel = points[points["setting"] == setting]
                     ax.scatter(sel["pc1"], sel["pc2"], s=6, color=colour, label=setting)
             label = "training settings (held out)" if split == "train" else "test settings"
@@ -91,7 +92,7 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     """Mean test return per env and method with 95% CIs over seeds; random actions as a line."""
     envs = list(dict.fromkeys(summary["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
-    for ax, env in zip(axes[0], envs):
+    for ax, env in zip(axes[0], envs, strict=True):
         part = summary[(summary["env"] == env) & (summary["method"] != "random")].set_index("method")
         methods = ordered(part.index)
         means = part.loc[methods, "mean"].to_numpy()
@@ -174,7 +175,7 @@ def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
     """Normalised MSE against the open-loop horizon, per method: training settings solid, test dashed."""
     envs = list(dict.fromkeys(prediction["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
-    for ax, env in zip(axes[0], envs):
+    for ax, env in zip(axes[0], envs, strict=True):
         part = prediction[prediction["env"] == env]
         for i, method in enumerate(ordered(part["method"])):
             colour = plt.cm.tab10(i % 10)
@@ -195,7 +196,7 @@ def learning_curves_figure(logs: pd.DataFrame, stem: Path) -> list[Path]:
     """Mean training return (MPC episodes in training settings) per iteration, mean over seeds."""
     envs = list(dict.fromkeys(logs["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
-    for ax, env in zip(axes[0], envs):
+    for ax, env in zip(axes[0], envs, strict=True):
         part = logs[(logs["env"] == env) & logs["train_return"].notna()]
         for i, method in enumerate(ordered(part["method"])):
             curve = part[part["method"] == method].groupby("iteration")["train_return"].mean()
@@ -211,10 +212,8 @@ def read_logs(paths) -> pd.DataFrame:
     """Per-iteration training logs with env, method and seed from their run-directory paths."""
     tables = []
     for path in paths:
-        match = re.search(r"runs/([^/]+)/([^/]+)/seed(\d+)/log\.csv$", str(path))
-        if not match:
-            raise ValueError(f"{path}: not a results/runs/<env>/<method>/seed<n>/log.csv path")
-        tables.append(pd.read_csv(path).assign(env=match.group(1), method=match.group(2), seed=int(match.group(3))))
+        run = artifacts.parse(artifacts.TRAINING_LOG, path)
+        tables.append(pd.read_csv(path).assign(env=run["env"], method=run["method"], seed=int(run["seed"])))
     return pd.concat(tables, ignore_index=True)
 
 
@@ -222,8 +221,12 @@ def write_all_figures(returns_summary: pd.DataFrame, prediction_summary: pd.Data
                       logs: pd.DataFrame, envs: list[str], out_dir: str | Path) -> None:
     out_dir = Path(out_dir)
     for env in envs:
-        pca_figure(pca, env, out_dir / f"pca_{env}")
-    returns_figure(returns_summary, out_dir / "returns")
-    ablation_figure(returns_summary, out_dir / "ablations")
-    prediction_figure(prediction_summary, out_dir / "prediction")
-    learning_curves_figure(logs, out_dir / "learning_curves")
+        pca_figure(pca, env, out_dir / artifacts.pca_figure(env))
+    drawn = {
+        "returns": lambda stem: returns_figure(returns_summary, stem),
+        "ablations": lambda stem: ablation_figure(returns_summary, stem),
+        "prediction": lambda stem: prediction_figure(prediction_summary, stem),
+        "learning_curves": lambda stem: learning_curves_figure(logs, stem),
+    }
+    for name in artifacts.REPORT_FIGURES:
+        drawn[name](out_dir / name)

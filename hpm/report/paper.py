@@ -25,7 +25,7 @@ def table3() -> pd.DataFrame:
     """Long form: env, method, metric, paper."""
     return pd.DataFrame([{"env": env, "method": method, "metric": metric, "paper": value}
                          for env, metrics in _TABLE3.items() for metric, values in metrics.items()
-                         for method, value in zip(TABLE3_METHODS, values)])
+                         for method, value in zip(TABLE3_METHODS, values, strict=True)])
 
 
 CLAIMS = {
@@ -33,5 +33,6 @@ CLAIMS = {
     "hpm_clusters_best": "HPM's z cluster better (ARI, held-out episodes of the training settings) than every "
                          "baseline's (TMCL, CaDM, RIA); holds only where the 95% intervals do not overlap",
     "k_above_1_beats_k1": "Every k > 1 gives a higher pendulum test return than k = 1 (Figure 5, left)",
-    "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah (Figure 5)",
+    "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah "
+                           "(Figure 5)",
 }

@@ -7,12 +7,13 @@ first averaged over its episodes (and, for aggregates, over settings).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
 
 import numpy as np
 import pandas as pd
 
+from hpm import artifacts
 from hpm.evaluation.clustering import SCORE_COLUMNS, SPLITS
 from hpm.io import atomic_path
 from hpm.report import paper
@@ -20,13 +21,14 @@ from hpm.report.stats import iqm, mean_and_ci
 
 METRICS = ("ari", "ami", "v_measure")  # the paper's Table 3
 HOLDS, FAILS, INCONCLUSIVE, NOT_RUN = "holds", "does not hold", "inconclusive", "not run"
-TABLE3_SPLIT = "train"  # held-out episodes of the training settings: the split the paper's numbers fit (docs/results.md)
+# held-out episodes of the training settings: the split the paper's numbers fit (docs/results.md)
+TABLE3_SPLIT = "train"
 
 
 def _over_seeds(per_seed: pd.DataFrame, keys: list[str], column: str) -> pd.DataFrame:
     rows = []
     for key, part in per_seed.groupby(keys, sort=True):
-        rows.append({**dict(zip(keys, key)), **mean_and_ci(part[column].to_numpy())})
+        rows.append({**dict(zip(keys, key, strict=True)), **mean_and_ci(part[column].to_numpy())})
     return pd.DataFrame(rows, columns=keys + ["mean", "ci_low", "ci_high", "n"])
 
 
@@ -38,7 +40,8 @@ def clustering_table(scores: pd.DataFrame) -> pd.DataFrame:
         row = {"env": env, "method": method, "split": split, "seeds": len(part)}
         for metric in (c for c in SCORE_COLUMNS if c in part):
             stats = mean_and_ci(part[metric].to_numpy())
-            row.update({metric: stats["mean"], f"{metric}_ci_low": stats["ci_low"], f"{metric}_ci_high": stats["ci_high"]})
+            row.update({metric: stats["mean"], f"{metric}_ci_low": stats["ci_low"],
+                        f"{metric}_ci_high": stats["ci_high"]})
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -67,7 +70,8 @@ def returns_table(returns: pd.DataFrame, split: str = "test") -> pd.DataFrame:
 
 def prediction_table(prediction: pd.DataFrame) -> pd.DataFrame:
     """Per (env, method, split, horizon): normalised MSE (mean over settings per seed), CI over seeds."""
-    per_seed = prediction.groupby(["env", "method", "seed", "split", "horizon"], as_index=False)["mse_normalized"].mean()
+    per_seed = prediction.groupby(["env", "method", "seed", "split", "horizon"],
+                                  as_index=False)["mse_normalized"].mean()
     return _over_seeds(per_seed, ["env", "method", "split", "horizon"], "mse_normalized").rename(columns={"n": "seeds"})
 
 
@@ -238,20 +242,21 @@ def _zero_noise(table: pd.DataFrame, below: float = 1e-12) -> pd.DataFrame:
     return shown
 
 
-def write_table(table: pd.DataFrame, stem: Path, markdown: pd.DataFrame | None = None, latex: bool = False) -> list[Path]:
-    """stem.csv (full precision), stem.md (and stem.tex), each written atomically."""
-    written = []
-    with atomic_path(stem.with_suffix(".csv")) as tmp:
-        table.to_csv(tmp, index=False)
-    written.append(stem.with_suffix(".csv"))
+def write_table(table: pd.DataFrame, out_dir: Path, name: str, markdown: pd.DataFrame | None = None) -> list[Path]:
+    """out_dir/name in the formats artifacts.REPORT_TABLES gives it, each written atomically:
+    csv (full precision), md (`markdown` if given) and tex."""
     shown = _zero_noise(table if markdown is None else markdown)
-    with atomic_path(stem.with_suffix(".md")) as tmp:
-        Path(tmp).write_text(shown.to_markdown(index=False, floatfmt=".4g") + "\n")
-    written.append(stem.with_suffix(".md"))
-    if latex:
-        with atomic_path(stem.with_suffix(".tex")) as tmp:
-            Path(tmp).write_text(shown.to_latex(index=False, float_format="%.3f", escape=True))
-        written.append(stem.with_suffix(".tex"))
+    writers = {
+        "csv": lambda path: table.to_csv(path, index=False),
+        "md": lambda path: Path(path).write_text(shown.to_markdown(index=False, floatfmt=".4g") + "\n"),
+        "tex": lambda path: Path(path).write_text(shown.to_latex(index=False, float_format="%.3f", escape=True)),
+    }
+    written = []
+    for ext in artifacts.REPORT_TABLES[name]:
+        path = Path(out_dir) / f"{name}.{ext}"
+        with atomic_path(path) as tmp:
+            writers[ext](tmp)
+        written.append(path)
     return written
 
 
@@ -262,12 +267,12 @@ def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd
     clustering = clustering_table(scores)
     summary = returns_table(returns)
     prediction_summary = prediction_table(prediction)
-    write_table(clustering, out_dir / "clustering", clustering_markdown(clustering), latex=True)
-    write_table(summary, out_dir / "returns", latex=True)
-    write_table(returns_by_setting(returns), out_dir / "returns_by_setting")
-    write_table(prediction_summary, out_dir / "prediction")
+    write_table(clustering, out_dir, "clustering", clustering_markdown(clustering))
+    write_table(summary, out_dir, "returns")
+    write_table(returns_by_setting(returns), out_dir, "returns_by_setting")
+    write_table(prediction_summary, out_dir, "prediction")
     comparison = paper_vs_measured(clustering)
-    write_table(comparison, out_dir / "paper_vs_measured", paper_vs_measured_markdown(comparison), latex=True)
-    write_table(table3_layout(comparison), out_dir / "table3", latex=True)
-    write_table(claims(summary, clustering), out_dir / "claims")
+    write_table(comparison, out_dir, "paper_vs_measured", paper_vs_measured_markdown(comparison))
+    write_table(table3_layout(comparison), out_dir, "table3")
+    write_table(claims(summary, clustering), out_dir, "claims")
     return summary, prediction_summary

@@ -1,5 +1,6 @@
 """Iterative model-based RL: fit on all data, collect MPC episodes in sampled training
-settings, append, fit again (docs/upstream.md, "Data collection and the training loop"). Checkpoints every iteration and resumes.
+settings, append, fit again (docs/upstream.md, "Data collection and the training loop").
+Checkpoints every iteration and resumes.
 
 Every random draw of iteration i comes from generators seeded by (seed, env, method, i),
 so a run resumed from the checkpoint of iteration i continues exactly as it would have.
@@ -10,14 +11,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 import torch
 
-from hpm import envs
+from hpm import artifacts, envs
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.io import atomic_path
@@ -114,7 +116,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     torch.set_num_threads(threads)
     device = torch.device(device)
     run_dir = Path(run_dir)
-    checkpoint_path = run_dir / "checkpoint" / "last.pt"
+    checkpoint_path = run_dir / artifacts.CHECKPOINT_FILE
     obs_dim, act_dim = initial_data[0].observations.shape[1], initial_data[0].actions.shape[1]
     trajectories = sum(e.num_episodes for e in initial_data) + (config.iterations - 1) * config.episodes_per_iteration
     world = build_world(config, obs_dim, act_dim, trajectories).to(device)
@@ -163,8 +165,8 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
         _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,
                                            "world": _cpu(world.state_dict()), "optimizer": optimizer.state_dict(),
                                            "collected": _episodes_to_state(collected), "log": log_rows})
-    save_world(world, config, run_dir / "model.pt")
-    with atomic_path(run_dir / "log.csv") as tmp:
+    save_world(world, config, run_dir / artifacts.MODEL_FILE)
+    with atomic_path(run_dir / artifacts.TRAINING_LOG_FILE) as tmp:
         pd.DataFrame(log_rows).to_csv(tmp, index=False)
     return world
 

@@ -1,21 +1,21 @@
 rule collect:
     """Random-action episodes of one env in one setting of one split."""
     output:
-        "results/data/{env}/{split}/{setting}.npz",
-    params:
-        episodes=lambda w: config["collect"]["episodes_per_setting"][w.split],
-        episode_length=lambda w: config["episode_length"][w.env],
-        base_seed=config["base_seed"],
+        artifacts.DATA,
     log:
-        "results/logs/collect/{env}/{split}/{setting}.log",
+        artifacts.job_log("collect", artifacts.SETTING_KEY),
     benchmark:
-        "results/benchmarks/collect/{env}/{split}/{setting}.tsv"
+        artifacts.benchmark("collect", artifacts.SETTING_KEY)
     threads: 1
     resources:
         mem_mb=1000,
         runtime=30,
+    params:
+        episodes=lambda w: config["collect"]["episodes_per_setting"][w.split],
+        episode_length=lambda w: config["episode_length"][w.env],
+        base_seed=config["base_seed"],
     shell:
-        "{PYTHON} -m hpm collect --env {wildcards.env} --split {wildcards.split}"
+        "hpm collect --env {wildcards.env} --split {wildcards.split}"
         " --setting {wildcards.setting} --episodes {params.episodes}"
         " --episode-length {params.episode_length} --base-seed {params.base_seed}"
         " --out {output} > {log} 2>&1"

@@ -12,17 +12,11 @@ $defs:
     uniqueItems: true
     items: {type: number, exclusiveMinimum: 0}
   positive_int: {type: integer, minimum: 1}
-  per_env_positive_int:
-    type: object
-    additionalProperties: false
-    required: [pendulum, halfcheetah, swimmer, ant, slim_humanoid, hopper]
-    properties:
-      pendulum: {$ref: "#/$defs/positive_int"}
-      halfcheetah: {$ref: "#/$defs/positive_int"}
-      swimmer: {$ref: "#/$defs/positive_int"}
-      ant: {$ref: "#/$defs/positive_int"}
-      slim_humanoid: {$ref: "#/$defs/positive_int"}
-      hopper: {$ref: "#/$defs/positive_int"}
+  # Filled in from hpm.catalog by hpm.config.config_schema, so that env names, method kinds and
+  # their options are declared in one place:
+  #   env_name              {enum: the catalog's envs}
+  #   per_env_positive_int  an object with one positive integer per env
+  #   method_entry          a method_table entry: kind, envs, and only the options of its kind
 
 properties:
   base_seed:
@@ -40,8 +34,7 @@ properties:
     type: array
     minItems: 1
     uniqueItems: true
-    items:
-      enum: [pendulum, halfcheetah, swimmer, ant, slim_humanoid, hopper]
+    items: {$ref: "#/$defs/env_name"}
   episode_length:
     description: steps per episode, per env
     $ref: "#/$defs/per_env_positive_int"
@@ -83,34 +76,7 @@ properties:
     description: method name -> kind and options; variants are entries
     type: object
     minProperties: 1
-    additionalProperties:
-      type: object
-      required: [kind]
-      properties:
-        kind: {enum: [vanilla, oracle, context, true_dynamics, hpm, ria, cadm, tmcl]}
-        envs:
-          description: run this entry on these envs only (default all)
-          type: array
-          minItems: 1
-          uniqueItems: true
-          items: {enum: [pendulum, halfcheetah, swimmer, ant, slim_humanoid, hopper]}
-        # Options; each kind takes only its own (hpm.catalog.KINDS), checked by hpm.config.
-        context_dim: {$ref: "#/$defs/positive_int"}
-        encoder_hidden: {type: array, minItems: 1, items: {$ref: "#/$defs/positive_int"}}
-        relation_hidden: {description: "relational head's hidden sizes; [] is linear", type: array, items: {$ref: "#/$defs/positive_int"}}
-        top_k: {description: "hpm: trajectory prototypes per environment prototype (Eq. 1)", $ref: "#/$defs/positive_int"}
-        similarity: {description: "hpm: prototype distance", enum: [cde, euclidean]}
-        beta: {description: "hpm: w = exp(-d / beta)", type: number, exclusiveMinimum: 0}
-        tau: {description: "ria: w = exp(-d / tau)", type: number, exclusiveMinimum: 0}
-        relation_weight: {type: number, minimum: 0}
-        prototype_prediction_weight: {type: number, minimum: 0}
-        intervention_weight: {type: number, minimum: 0}
-        backward_weight: {type: number, minimum: 0}
-        relation_samples: {description: "z per step in the pairwise terms", type: integer, minimum: 2}
-        intervention_samples: {description: "(s, a) pairs the direct effect averages over", $ref: "#/$defs/positive_int"}
-        heads: {description: "tmcl: prediction heads", type: integer, minimum: 2}
-        warmup_iterations: {description: "tmcl: iterations that train every head", type: integer, minimum: 0}
-      additionalProperties: false
+    additionalProperties: {$ref: "#/$defs/method_entry"}
   model:
     type: object
     additionalProperties: false
