@@ -31,14 +31,25 @@ def env_parameters(env: str) -> tuple[str, ...]:
         raise KeyError(f"unknown env {env!r}; known envs: {', '.join(ENV_NAMES)}") from None
 
 
+# What the planner rolls candidate actions out in (hpm.planning.mpc.objective_factory): a learned
+# world model, or the env's true dynamics (the true_dynamics reference, which learns nothing).
+PLANNER_BACKENDS = ("model", "simulator")
+
+
 @dataclass(frozen=True)
 class MethodKind:
-    learns_model: bool = True   # False: plans without a learned model (true_dynamics)
+    planner: str = "model"      # a planner backend; a "simulator" kind has no class, model or training
     has_embedding: bool = True  # a learned z worth clustering
     options: Mapping[str, Any] = field(default_factory=dict)  # every option the kind takes, with its default
 
     def __post_init__(self):
+        if self.planner not in PLANNER_BACKENDS:
+            raise ValueError(f"planner {self.planner!r} is not one of {', '.join(PLANNER_BACKENDS)}")
         object.__setattr__(self, "options", MappingProxyType(dict(self.options)))  # read-only: classes share it
+
+    @property
+    def learns_model(self) -> bool:
+        return self.planner == "model"
 
 
 # The context encoder's options (docs/upstream.md, "Models": 256-128-64 ReLU -> 10).
@@ -49,7 +60,7 @@ KINDS: dict[str, MethodKind] = {
     "vanilla": MethodKind(has_embedding=False),
     "oracle": MethodKind(),
     "context": MethodKind(options=_ENCODER),
-    "true_dynamics": MethodKind(learns_model=False, has_embedding=False),
+    "true_dynamics": MethodKind(planner="simulator", has_embedding=False),
     "hpm": MethodKind(options={
         **_ENCODER,
         "relation_hidden": [64],        # the relational head h: an MLP on [z, c] (section 4.1)

@@ -14,7 +14,7 @@ PRECISION_HELP = "the planner model's number format: auto, float32 or bfloat16 (
 
 
 def _collect(args: argparse.Namespace) -> None:
-    from hpm.data.episodes import collect_random_episodes
+    from hpm.interaction import collect_random_episodes
 
     episodes = collect_random_episodes(
         args.env,
@@ -45,19 +45,21 @@ def _returns(args: argparse.Namespace) -> None:
 
     from hpm.device import resolve_device
     from hpm.evaluation.returns import evaluate_returns
+    from hpm.models.world import load_world
     from hpm.specs import CEMConfig
-    from hpm.training.loop import load_world
 
     torch.set_num_threads(args.threads)
     spec = json.loads(args.spec)
     spec["planner"] = CEMConfig(**spec["planner"])
     device = resolve_device(args.device)
-    if args.model:
+    if spec["backend"] == "model":
+        if not args.model:
+            raise ValueError("the spec plans in a learned model (backend 'model'): give its file with --model")
         dtype = _planner_dtype(args, device)
         world = load_world(args.model, args.fingerprint)[0]
-    else:  # true_dynamics: no learned model, no precision to resolve
+    else:  # the simulator (true_dynamics): no learned model, no precision to resolve
         dtype, world = torch.float32, None
-        print("planner precision: simulator (no learned model)")
+        print(f"planner precision: {spec['backend']} (no learned model)")
     table = evaluate_returns(world=world, device=device, planner_dtype=dtype, **spec)
     _write_csv(table, args.out)
 
@@ -76,7 +78,7 @@ def _model_on_heldout_data(args: argparse.Namespace):
     import torch
 
     from hpm.data.episodes import Episodes
-    from hpm.training.loop import load_world
+    from hpm.models.world import load_world
 
     torch.set_num_threads(args.threads)
     world, config = load_world(args.model, args.fingerprint)
@@ -127,16 +129,18 @@ def _report(args: argparse.Namespace) -> None:
         returns = pd.concat([returns, random_action_returns([Episodes.load(p) for p in args.random_data])],
                             ignore_index=True)
     prediction, scores = tables.load_csvs(args.prediction), tables.load_csvs(args.clustering)
-    returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, args.tables)
+    ablations = json.loads(args.ablations)
+    returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, ablations, args.tables)
     figures.write_all_figures(returns_summary, prediction_summary, tables.load_csvs(args.pca),
-                              figures.read_logs(args.logs), args.envs, args.figures)
+                              figures.read_logs(args.logs), args.envs, ablations, args.figures)
     print(f"wrote tables to {args.tables} and figures to {args.figures}")
 
 
 def _summary(args: argparse.Namespace) -> None:
-    from hpm.evaluation.summary import gap_closed, load_results, method_times, stage_times, summarize_test_returns
+    from hpm.evaluation.summary import gap_closed, load_results, method_times, stage_times
+    from hpm.report.tables import returns_table
 
-    summary = summarize_test_returns(load_results(args.results, args.env))
+    summary = returns_table(load_results(args.results, args.env))  # the report's table, test split
     print(summary.to_markdown(index=False, floatfmt=".1f"))
     methods = set(summary["method"])
     if {"random", "true_dynamics"} <= methods:
@@ -221,6 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
         report.add_argument(f"--{name}", nargs="+", required=True, help=f"every run's {what}")
     report.add_argument("--random-data", nargs="*", default=[], help="test-split data: random-action returns")
     report.add_argument("--envs", nargs="*", default=[], help="envs that get a PCA figure (each needs embeddings)")
+    report.add_argument("--ablations", default='{"top_k": {}, "similarity": {}}',
+                        help="Figure 5's variants as JSON, option -> value -> method (hpm.pipeline.ablation_variants)")
     report.add_argument("--tables", required=True, help="output folder for tables")
     report.add_argument("--figures", required=True, help="output folder for figures")
     report.set_defaults(run=_report)

@@ -67,6 +67,32 @@ def embedded_envs(config: Mapping) -> list[str]:
                                                  for e, m, _ in runs(config))]
 
 
+# The options Figure 5 varies, one at a time, from the paper's HPM (the method-table entry "hpm").
+ABLATED_OPTIONS = ("top_k", "similarity")
+
+
+def ablation_variants(config: Mapping) -> dict[str, dict[str, str]]:
+    """Figure 5's variants among the method table's entries: per ablated option, value -> entry
+    name, for the entries of kind hpm that differ from the "hpm" entry in that option alone
+    (the "hpm" entry included, under its own value). Values are strings, as in JSON."""
+    variants: dict[str, dict[str, str]] = {option: {} for option in ABLATED_OPTIONS}
+    table = config["method_table"]
+    if table.get("hpm", {}).get("kind") != "hpm":
+        return variants
+    defaults = catalog.method_kind("hpm").options
+
+    def options(name):
+        return {**defaults, **method_entry(config, name)}
+
+    base = options("hpm")
+    for name in ["hpm", *(n for n in table if n != "hpm" and table[n]["kind"] == "hpm")]:
+        entry = options(name)
+        for option in ABLATED_OPTIONS:
+            if all(entry[o] == base[o] for o in entry if o != option):
+                variants[option].setdefault(str(entry[option]), name)
+    return variants
+
+
 def run_dir(env: str, method: str, seed: int) -> str:
     return artifacts.fill(artifacts.RUN_DIR, env=env, method=method, seed=seed)
 
@@ -143,6 +169,7 @@ def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str,
     mp = _model_and_planner(config)
     return {
         "env_name": env, "method": method, "seed": int(seed), "base_seed": int(config["base_seed"]),
+        "backend": catalog.method_kind(method_entry(config, method)["kind"]).planner,
         "splits": {split: env_settings(config, env, SPLIT_FACTORS[split])
                    for split in config["evaluation"]["return_splits"]},
         "episodes_per_setting": int(config["evaluation"]["episodes_per_setting"]),

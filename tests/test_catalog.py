@@ -19,9 +19,11 @@ from hpm.precision import PRECISION_CHOICES
 
 
 def test_every_kind_has_a_class_with_the_catalogs_traits():
-    assert set(METHOD_KINDS) == set(catalog.KINDS)
+    # every kind that plans in a learned model has a class; true_dynamics plans in the simulator, and has none
+    assert set(METHOD_KINDS) == {kind for kind, declared in catalog.KINDS.items() if declared.learns_model}
+    assert catalog.KINDS["true_dynamics"].planner == "simulator" and "true_dynamics" not in METHOD_KINDS
     assert [kind for kind, cls in METHOD_KINDS.items() if cls.kind != kind] == []
-    assert not METHOD_KINDS["true_dynamics"].learns_model and not METHOD_KINDS["vanilla"].has_embedding
+    assert not METHOD_KINDS["vanilla"].has_embedding
     assert METHOD_KINDS["ria"].defaults["backward_weight"] == 0.5  # RIA builds on CaDM's options
     with pytest.raises(TypeError):
         METHOD_KINDS["hpm"].defaults["top_k"] = 5  # shared by every model of the kind: read-only
@@ -34,6 +36,8 @@ def test_class_bodies_cannot_contradict_the_catalog():
         type("Contradicting", (PendulumEnv,), {"name": "pendulum", "parameters": ("mass",)})
     with pytest.raises(TypeError, match="kind 'oracle' is already Oracle's"):  # a class registers by its kind
         type("Duplicate", (Oracle,), {"kind": "oracle"})
+    with pytest.raises(TypeError, match="'true_dynamics' plans in the simulator; it has no class"):
+        type("Simulator", (Oracle,), {"kind": "true_dynamics"})
 
 
 def test_env_classes_take_their_parameters_from_the_catalog():

@@ -5,9 +5,9 @@ import pandas as pd
 import pytest
 
 from hpm.cli import main
-from hpm.data.episodes import collect_random_episodes
 from hpm.evaluation.clustering import SCORE_COLUMNS, cluster_scores, episode_means, evaluate_clustering, pca_coordinates
 from hpm.evaluation.embeddings import evaluate_embeddings
+from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.specs import DynamicsConfig

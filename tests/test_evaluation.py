@@ -4,8 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hpm.data.episodes import collect_random_episodes
-from hpm.evaluation.summary import gap_closed, random_action_returns, summarize_test_returns
+from hpm.evaluation.summary import gap_closed, random_action_returns
+from hpm.interaction import collect_random_episodes
+from hpm.report.tables import returns_table
 
 
 def rows(method, seed, values, split="test"):
@@ -20,12 +21,12 @@ def test_summary_means_spread_and_gap():
         + rows("oracle", 0, [-400, -600]) + rows("oracle", 1, [-300, -300])   # seed means -500, -300
         + rows("oracle", 0, [0, 0], split="train")                            # ignored: not test
     )
-    summary = summarize_test_returns(table).set_index("method")
-    assert summary.loc["oracle", "test_return"] == -400
-    assert summary.loc["oracle", "spread_over_seeds"] == pytest.approx(np.std([-500, -300], ddof=1))
+    summary = returns_table(table).set_index("method")  # the report's table, which hpm summary prints
+    assert summary.loc["oracle", "mean"] == -400
+    assert -500 <= summary.loc["oracle", "ci_low"] < -400 < summary.loc["oracle", "ci_high"] <= -300  # seed means
     assert summary.loc["oracle", "seeds"] == 2
     # random -1100, true -200: oracle closes (-400 + 1100) / 900 of the gap
-    assert gap_closed(summarize_test_returns(table), "pendulum", "oracle") == pytest.approx(700 / 900)
+    assert gap_closed(returns_table(table), "pendulum", "oracle") == pytest.approx(700 / 900)
 
 
 def test_random_action_returns_sum_each_episode():

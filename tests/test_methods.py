@@ -11,9 +11,10 @@ import torch
 import torch.nn.functional as F
 
 import hpm.training.loop as loop
-from hpm.data.episodes import Episodes, collect_random_episodes
+from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.clustering import cluster_scores
+from hpm.interaction import collect_random_episodes
 from hpm.methods import Batch, Dims
 from hpm.methods.hpm import environment_prototypes
 from hpm.methods.relational import direct_effect_distance, relational_loss, similarity

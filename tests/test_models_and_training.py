@@ -15,14 +15,15 @@ import torch
 
 import hpm.training.loop as loop
 from hpm import cli
-from hpm.data.episodes import Episodes, collect_random_episodes
+from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.device import resolve_device
 from hpm.evaluation.returns import evaluate_returns
+from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import WorldModel
+from hpm.models.world import ModelFileError, WorldModel, load_world
 from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
-from hpm.training.loop import TrainingError, load_world, train
+from hpm.training.loop import TrainingError, train
 
 
 def linear_system_episodes(rng, a_matrix, b_matrix, episodes=20, steps=50):
@@ -127,7 +128,7 @@ def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
     for key, value in world.state_dict().items():
         torch.testing.assert_close(loaded.state_dict()[key], value)
     (tmp_path / "model.pt").write_bytes(b"not a model")
-    with pytest.raises(TrainingError, match="model.pt is unreadable"):
+    with pytest.raises(ModelFileError, match="model.pt is unreadable"):
         load_world(tmp_path / "model.pt")
 
 
@@ -218,7 +219,7 @@ def test_evaluation_refuses_a_model_from_another_config(tmp_path, initial_data, 
     train(tiny_config(iterations=1), initial_data, tmp_path / "run")
     model = tmp_path / "run" / "model.pt"
     expected = tiny_config(iterations=1, epochs=3).fingerprint()
-    with pytest.raises(TrainingError, match="model.pt was trained with another config"):
+    with pytest.raises(ModelFileError, match="model.pt was trained with another config"):
         load_world(model, expected)
     assert load_world(model, tiny_config(iterations=1).fingerprint())[1] == tiny_config(iterations=1)
     data = write_data(initial_data, tmp_path)

@@ -5,8 +5,9 @@ import pytest
 import torch
 
 from hpm import envs
+from hpm.interaction import run_episodes
 from hpm.planning.cem import optimize
-from hpm.planning.mpc import MPC, run_episodes, true_objective_factory
+from hpm.planning.mpc import MPC, true_objective_factory
 from hpm.specs import CEMConfig
 
 CONFIG = CEMConfig(horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25)

@@ -10,11 +10,11 @@ from workflow_runs import REPO, SMOKE
 import hpm.training.loop as loop
 from hpm import cli, envs, precision
 from hpm.config import ConfigError, load_config
-from hpm.data.episodes import collect_random_episodes
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.returns import evaluate_returns
+from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import WorldModel
+from hpm.models.world import WorldModel, save_world
 from hpm.planning.rollouts import ModelRollout
 from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 
@@ -115,7 +115,8 @@ def test_returns_and_training_logs_record_the_planner_precision(tmp_path, traine
                 planner=CEMConfig(horizon=3, population=10, elites=2, iterations=1), history_length=10, particles=2)
     table = evaluate_returns(world=trained_pendulum_world, planner_dtype=torch.bfloat16, **spec)
     assert set(table["planner_precision"]) == {"bfloat16"}
-    assert set(evaluate_returns(**spec)["planner_precision"]) == {"simulator"}  # world None: the true dynamics
+    # the true dynamics: the simulator backend, no world
+    assert set(evaluate_returns(backend="simulator", **spec)["planner_precision"]) == {"simulator"}
     settings = [{"mass": 1.0, "length": 1.0}]
     config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
                          episode_length=12, train_settings=settings,
@@ -133,10 +134,11 @@ def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, tra
     config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
                          episode_length=2, train_settings=[{"mass": 1.0, "length": 1.0}],
                          dynamics=trained_pendulum_world.dynamics.config)
-    loop.save_world(trained_pendulum_world, config, tmp_path / "model.pt")
-    spec = ('{"env_name": "pendulum", "method": "vanilla", "seed": 0, "base_seed": 0, "splits": {"test": '
-            '[{"mass": 1.0, "length": 1.0}]}, "episodes_per_setting": 1, "episode_length": 2, "planner": '
-            '{"horizon": 2, "population": 8, "elites": 2, "iterations": 1}, "history_length": 10, "particles": 2}')
+    save_world(trained_pendulum_world, config, tmp_path / "model.pt")
+    spec = ('{"env_name": "pendulum", "method": "vanilla", "seed": 0, "base_seed": 0, "backend": "model", '
+            '"splits": {"test": [{"mass": 1.0, "length": 1.0}]}, "episodes_per_setting": 1, "episode_length": 2, '
+            '"planner": {"horizon": 2, "population": 8, "elites": 2, "iterations": 1}, "history_length": 10, '
+            '"particles": 2}')
     args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt")]
     assert cli.main(args + ["--out", str(tmp_path / "returns.csv"), "--precision", "auto"]) == 0
     expected = "bfloat16" if NATIVE_HERE else "float32"

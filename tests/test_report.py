@@ -4,10 +4,16 @@ intervals, the claims' verdicts, and figures that exist."""
 import numpy as np
 import pandas as pd
 import pytest
+from workflow_runs import REPO
 
+from hpm import pipeline
 from hpm.cli import main
+from hpm.config import load_config
 from hpm.report import figures, tables
 from hpm.report.stats import bootstrap_ci, iqm
+
+# Figure 5's variants of the paper's config.yaml: hpm_k1 ... hpm_k5 and hpm_euclidean
+ABLATIONS = pipeline.ablation_variants(load_config(REPO / "config.yaml"))
 
 
 def returns_rows(env, method, per_seed_setting):
@@ -103,10 +109,10 @@ def test_clustering_verdict_needs_separate_intervals():
     ria = scores["method"] == "ria"
     scores.loc[ria, "ari"] = np.where(scores.loc[ria, "seed"] == 0, 0.7, 0.8)  # RIA 0.75 [0.7, 0.8], HPM 0.8 [0.7, 0.9]
     summary = tables.returns_table(known_returns())
-    claims = tables.claims(summary, tables.clustering_table(scores)).set_index("claim")
+    claims = tables.claims(summary, tables.clustering_table(scores), ABLATIONS).set_index("claim")
     assert claims.loc["hpm_clusters_best", "verdict"] == "inconclusive"  # higher mean, overlapping intervals
     scores.loc[ria, "ari"] = 0.85
-    claims = tables.claims(summary, tables.clustering_table(scores)).set_index("claim")
+    claims = tables.claims(summary, tables.clustering_table(scores), ABLATIONS).set_index("claim")
     assert claims.loc["hpm_clusters_best", "verdict"] == "does not hold"
     assert "best baseline ria 0.850" in claims.loc["hpm_clusters_best", "evidence"]
 
@@ -126,14 +132,32 @@ def test_a_pca_figure_of_an_env_without_embeddings_is_refused(tmp_path):
         figures.pca_figure(pca, "hopper", tmp_path / "pca_hopper")
 
 
+def test_figure5_variants_come_from_the_method_table_by_option():
+    assert ABLATIONS == {"top_k": {"3": "hpm", "1": "hpm_k1", "2": "hpm_k2", "4": "hpm_k4", "5": "hpm_k5"},
+                         "similarity": {"cde": "hpm", "euclidean": "hpm_euclidean"}}
+    config = load_config(REPO / "config.yaml")
+    config["method_table"] = {
+        "hpm": {"kind": "hpm"},
+        "two_prototypes": {"kind": "hpm", "top_k": 2, "envs": ["pendulum"]},  # by option, not by name
+        "k3": {"kind": "hpm", "top_k": 3},  # the paper's hpm already stands for k = 3
+        "two_changes": {"kind": "hpm", "top_k": 4, "similarity": "euclidean"},  # not a one-option variant
+        "other_beta": {"kind": "hpm", "beta": 0.3},
+        "ria": {"kind": "ria"},
+    }
+    assert pipeline.ablation_variants(config) == {"top_k": {"3": "hpm", "2": "two_prototypes"},
+                                                  "similarity": {"cde": "hpm"}}
+    del config["method_table"]["hpm"]
+    assert pipeline.ablation_variants(config) == {"top_k": {}, "similarity": {}}
+
+
 def test_claim_verdicts_from_the_measured_means():
     summary = tables.returns_table(known_returns())
-    verdicts = tables.claims(summary, tables.clustering_table(known_scores())).set_index("claim")["verdict"]
+    verdicts = tables.claims(summary, tables.clustering_table(known_scores()), ABLATIONS).set_index("claim")["verdict"]
     assert verdicts["hpm_beats_ria_returns"] == "holds"        # halfcheetah 110 > 90 (ant not run)
     assert verdicts["hpm_clusters_best"] == "holds"            # 0.8 > 0.55, 0.3, 0.05
     assert verdicts["k_above_1_beats_k1"] == "holds"           # -250 > -450
     assert verdicts["cde_beats_euclidean"] == "does not hold"  # halfcheetah: 110 < 200
-    empty = tables.claims(summary.iloc[0:0], tables.clustering_table(known_scores()).iloc[0:0])
+    empty = tables.claims(summary.iloc[0:0], tables.clustering_table(known_scores()).iloc[0:0], ABLATIONS)
     assert set(empty["verdict"]) == {"not run"}
 
 
@@ -157,7 +181,8 @@ def test_report_cli_writes_every_table_and_figure(tmp_path):
     out_tables, out_figures = tmp_path / "tables", tmp_path / "figures"
     assert main(["report", "--returns", str(paths["returns"]), "--prediction", str(paths["prediction"]),
                  "--clustering", str(paths["clustering"]), "--pca", str(paths["pca"]), "--logs", str(log_path),
-                 "--envs", "pendulum", "halfcheetah", "--tables", str(out_tables), "--figures", str(out_figures)]) == 0
+                 "--envs", "pendulum", "halfcheetah", "--ablations", pipeline.as_json(ABLATIONS),
+                 "--tables", str(out_tables), "--figures", str(out_figures)]) == 0
     for name in ("clustering", "returns", "returns_by_setting", "prediction", "paper_vs_measured", "table3", "claims"):
         assert (out_tables / f"{name}.csv").stat().st_size > 0 and (out_tables / f"{name}.md").stat().st_size > 0
     assert "0.800 [" in (out_tables / "clustering.md").read_text()

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from hpm.data.episodes import DataFileError, Episodes, collect_random_episodes
+from hpm.data.episodes import DataFileError, Episodes
+from hpm.interaction import collect_random_episodes
 from hpm.seeding import derive_seed
 from hpm.settings import combine_factors, parse_setting_id, setting_id
 

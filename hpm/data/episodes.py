@@ -16,9 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hpm import envs
 from hpm.io import atomic_path
-from hpm.seeding import derive_seed
 from hpm.settings import setting_id
 
 ARRAY_FIELDS = ("observations", "actions", "rewards", "next_observations", "episode", "timestep")
@@ -87,47 +85,3 @@ class Episodes:
             seed=int(fields["seed"]),
             **{name: fields[name] for name in ARRAY_FIELDS},
         )
-
-
-def collect_random_episodes(
-    env_name: str,
-    split: str,
-    setting: dict[str, float],
-    num_episodes: int,
-    episode_length: int,
-    base_seed: int,
-) -> Episodes:
-    """Uniform random-action episodes in one setting, seeded from (base_seed, env, split, setting)."""
-    if num_episodes <= 0:
-        raise ValueError(f"num_episodes must be > 0, got {num_episodes}")
-    seed = derive_seed(base_seed, "collect", env_name, split, setting_id(setting))
-    rng = np.random.default_rng(seed)
-    env = envs.make(env_name, setting, episode_length=episode_length)
-    act_dim = env.action_space.shape[0]
-    columns: dict[str, list[np.ndarray]] = {name: [] for name in ARRAY_FIELDS}
-    for index in range(num_episodes):
-        obs, _ = env.reset(seed=int(rng.integers(2**31)))
-        actions = rng.uniform(-1.0, 1.0, size=(episode_length, act_dim))
-        observations, rewards, next_observations = [], [], []
-        for action in actions:
-            next_obs, reward, _, truncated, _ = env.step(action)
-            observations.append(obs)
-            rewards.append(reward)
-            next_observations.append(next_obs)
-            obs = next_obs
-        if not truncated:
-            raise RuntimeError(f"{env_name}: episode did not end after {episode_length} steps")
-        columns["observations"].append(np.array(observations))
-        columns["actions"].append(actions)
-        columns["rewards"].append(np.array(rewards))
-        columns["next_observations"].append(np.array(next_observations))
-        columns["episode"].append(np.full(episode_length, index, dtype=np.int64))
-        columns["timestep"].append(np.arange(episode_length, dtype=np.int64))
-    env.close()
-    return Episodes(
-        env=env_name,
-        split=split,
-        setting=env.setting,
-        seed=seed,
-        **{name: np.concatenate(parts) for name, parts in columns.items()},
-    )

@@ -9,7 +9,8 @@ import pandas as pd
 import torch
 
 from hpm import envs
-from hpm.planning.mpc import MPC, model_objective_factory, run_episodes, true_objective_factory
+from hpm.interaction import run_episodes
+from hpm.planning.mpc import MPC, objective_factory
 from hpm.precision import precision_name
 from hpm.seeding import derive_seed
 from hpm.settings import setting_id
@@ -18,27 +19,24 @@ from hpm.specs import CEMConfig
 
 def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, splits: dict[str, Sequence[dict]],
                      episodes_per_setting: int, episode_length: int, planner: CEMConfig, history_length: int,
-                     world=None, particles: int = 20, rows_per_pass: int = 0,
+                     backend: str = "model", world=None, particles: int = 20, rows_per_pass: int = 0,
                      device: torch.device | str = "cpu", planner_dtype: torch.dtype = torch.float32) -> pd.DataFrame:
     """One row per episode: env, method, seed, split, setting, episode, return, planner_precision.
 
-    `world` is a trained WorldModel, or None to plan in the true dynamics; planning runs on
-    `device`, the model's MLP in `planner_dtype` (the simulator's precision is its own).
+    `backend` (hpm.catalog.PLANNER_BACKENDS): plan in the trained WorldModel `world`, or in the
+    true dynamics ("simulator", no world). Planning runs on `device`, the model's MLP in
+    `planner_dtype` (the simulator's precision is its own).
     """
     jobs = [(split, s, k) for split, settings in splits.items() for s in settings for k in range(episodes_per_setting)]
     settings = [s for _, s, _ in jobs]
     rng = np.random.default_rng(derive_seed(base_seed, "returns", env_name, method, seed))
     seeds = [int(x) for x in rng.integers(2**31, size=len(jobs))]
-    if world is None:
-        factory = true_objective_factory(env_name, settings)
-        act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
-    else:
-        world = world.to(device)
-        factory = model_objective_factory(world, env_name, particles, rows_per_pass, planner_dtype)
-        act_dim = world.dims.act_dim
+    world = world.to(device) if world is not None else None
+    factory = objective_factory(backend, env_name, settings, world, particles, rows_per_pass, planner_dtype)
+    act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
     policy = MPC(factory, planner, act_dim, device)
     episodes = run_episodes(env_name, settings, episode_length, policy, seeds, history_length)
-    precision = "simulator" if world is None else precision_name(planner_dtype)
+    precision = precision_name(planner_dtype) if backend == "model" else backend
     return pd.DataFrame([
         {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
          "return": float(e.rewards.sum()), "planner_precision": precision}

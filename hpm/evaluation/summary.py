@@ -1,9 +1,9 @@
-"""Test returns per method beside random actions, and how much of the gap a method closes.
+"""What `hpm summary` reads and adds to the report's returns table: the random-action returns,
+how much of the gap to true_dynamics a method closes, and the stage times.
 
 Random actions' returns come from the collect stage's test-split episodes (uniform random
-actions in the same test settings); the methods' from their returns.csv files. A method's
-figure is the mean over seeds of its mean test return; the spread is the standard deviation
-of those per-seed means.
+actions in the same test settings); the methods' from their returns.csv files. The per-method
+summary itself is the report's (hpm.report.tables.returns_table), so both say the same.
 """
 
 from __future__ import annotations
@@ -28,18 +28,11 @@ def random_action_returns(files) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def summarize_test_returns(returns: pd.DataFrame) -> pd.DataFrame:
-    """Per (env, method): mean and std over seeds of the mean test return, and the seed count."""
-    test = returns[returns["split"] == "test"]
-    per_seed = test.groupby(["env", "method", "seed"])["return"].mean()
-    summary = per_seed.groupby(["env", "method"]).agg(["mean", "std", "count"])
-    return summary.rename(columns={"mean": "test_return", "std": "spread_over_seeds", "count": "seeds"}).reset_index()
-
-
 def gap_closed(summary: pd.DataFrame, env: str, method: str, lower: str = "random",
                upper: str = "true_dynamics") -> float:
-    """(method - lower) / (upper - lower) of the mean test returns in one env."""
-    value = summary.set_index(["env", "method"])["test_return"]
+    """(method - lower) / (upper - lower) of the mean test returns in one env; `summary` is the
+    report's returns table (hpm.report.tables.returns_table)."""
+    value = summary.set_index(["env", "method"])["mean"]
     return float((value[env, method] - value[env, lower]) / (value[env, upper] - value[env, lower]))
 
 

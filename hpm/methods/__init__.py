@@ -18,7 +18,9 @@ METHOD_KINDS: dict[str, type[Method]] = METHOD_CLASSES
 
 
 def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None, dynamics_config=None) -> Method:
-    catalog.method_kind(kind)  # an unknown kind: the error names the known ones
+    declared = catalog.method_kind(kind)  # an unknown kind: the error names the known ones
+    if not declared.learns_model:
+        raise ValueError(f"method kind {kind!r} plans in the {declared.planner} and has no learned model")
     try:
         cls = METHOD_KINDS[kind]
     except KeyError:

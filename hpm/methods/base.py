@@ -74,20 +74,21 @@ METHOD_CLASSES: dict[str, type[Method]] = {}
 class Method(nn.Module):
     kind: ClassVar[str]
     # bound from hpm.catalog by `kind` when a subclass declares one
-    learns_model: ClassVar[bool]
     has_embedding: ClassVar[bool]  # a z worth clustering
     defaults: ClassVar[Mapping[str, Any]] = {}
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         if "kind" in cls.__dict__:
-            overridden = [name for name in ("learns_model", "has_embedding", "defaults") if name in cls.__dict__]
+            overridden = [name for name in ("has_embedding", "defaults") if name in cls.__dict__]
             if overridden:
                 raise TypeError(f"{cls.__name__}: {', '.join(overridden)} come from hpm.catalog, not the class body")
             declared = catalog.method_kind(cls.kind)
+            if not declared.learns_model:
+                raise TypeError(f"{cls.__name__}: kind {cls.kind!r} plans in the {declared.planner}; it has no class")
             if cls.kind in METHOD_CLASSES:
                 raise TypeError(f"{cls.__name__}: kind {cls.kind!r} is already {METHOD_CLASSES[cls.kind].__name__}'s")
-            cls.learns_model, cls.has_embedding = declared.learns_model, declared.has_embedding
+            cls.has_embedding = declared.has_embedding
             cls.defaults = declared.options
             METHOD_CLASSES[cls.kind] = cls
 

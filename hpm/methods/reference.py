@@ -35,16 +35,3 @@ class PredictionContext(EncoderMethod):
     """A context encoder over the history, trained by the prediction loss alone."""
 
     kind = "context"
-
-
-class TrueDynamics(Method):
-    """Plans in the true simulator; learns nothing (see hpm.planning.rollouts.TrueRollout)."""
-
-    kind = "true_dynamics"
-
-    @property
-    def context_dim(self):
-        return 0
-
-    def context(self, histories, log_factors):
-        raise RuntimeError("true_dynamics has no learned context")

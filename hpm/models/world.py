@@ -1,13 +1,22 @@
-"""A learned world model: the dynamics model with the method that supplies its context."""
+"""A learned world model: the dynamics model with the method that supplies its context, and
+its model file (save_world, load_world)."""
 
 from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
 
 import torch
 from torch import nn
 
+from hpm.io import atomic_path
 from hpm.methods import Dims, Method, build_method
 from hpm.models.dynamics import DynamicsModel
-from hpm.specs import DynamicsConfig
+from hpm.specs import DynamicsConfig, TrainConfig
+
+
+class ModelFileError(RuntimeError):
+    """A model file that cannot be read, or that another training config wrote."""
 
 
 class WorldModel(nn.Module):
@@ -33,3 +42,30 @@ class WorldModel(nn.Module):
     def embedding(self, obs: torch.Tensor, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
         """The learned z (N, z_dim) that the clustering stage scores."""
         return self.method.embedding(self, obs, histories, log_factors)
+
+
+def cpu_state(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    return {k: v.detach().cpu() for k, v in state.items()}
+
+
+def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
+    with atomic_path(path) as tmp:
+        torch.save({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
+                    "state_dict": cpu_state(world.state_dict())}, tmp)
+
+
+def load_world(path: str | Path, fingerprint: str | None = None) -> tuple[WorldModel, TrainConfig]:
+    """The model in `path` and its training config, on the CPU; with `fingerprint`, refuse a
+    model that another training config wrote (a stale or copied file)."""
+    path = Path(path)
+    try:
+        saved = torch.load(path, map_location="cpu", weights_only=False)
+        config = TrainConfig.from_dict(saved["config"])
+        world = WorldModel(Dims(**saved["dims"]), config.method_kind, config.method_options, config.dynamics)
+        world.load_state_dict(saved["state_dict"])
+    except Exception as error:  # any failure to read a model is the file's fault: say which
+        raise ModelFileError(f"model file {path} is unreadable or incompatible ({error})") from error
+    if fingerprint is not None and config.fingerprint() != fingerprint:
+        raise ModelFileError(f"model file {path} was trained with another config (fingerprint {config.fingerprint()}, "
+                            f"this config's is {fingerprint}); rerun its train job, e.g. snakemake --forcerun train")
+    return world.eval(), config

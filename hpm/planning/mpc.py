@@ -1,4 +1,4 @@
-"""Model-predictive control of many environments at once, and the episodes it produces.
+"""Model-predictive control of many environments at once (its episodes: hpm.interaction).
 
 Each env step: for all N envs together, build the CEM objective from the current
 observations and histories, optimise, apply the first action, shift the solution by one
@@ -9,11 +9,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-import numpy as np
 import torch
 
 from hpm import envs
-from hpm.data.episodes import Episodes
+from hpm.catalog import PLANNER_BACKENDS
 from hpm.planning.cem import optimize
 from hpm.planning.rollouts import ModelRollout, SimulatorRollout, TrueRollout
 from hpm.specs import CEMConfig
@@ -61,6 +60,22 @@ def model_objective_factory(world, env_name: str, particles: int, rows_per_pass:
     return factory
 
 
+def objective_factory(backend: str, env_name: str, settings: list[dict[str, float]], world=None,
+                      particles: int = 20, rows_per_pass: int = 0,
+                      dtype: torch.dtype = torch.float32) -> ObjectiveFactory:
+    """The planner's objective in one of hpm.catalog.PLANNER_BACKENDS: the learned `world` model
+    ("model"), or the true dynamics of each env's setting ("simulator", no world)."""
+    if backend == "simulator":
+        if world is not None:
+            raise ValueError("the simulator backend plans in the true dynamics: it takes no world model")
+        return true_objective_factory(env_name, settings)
+    if backend == "model":
+        if world is None:
+            raise ValueError("the model backend needs a trained world model")
+        return model_objective_factory(world, env_name, particles, rows_per_pass, dtype)
+    raise ValueError(f"planner backend {backend!r} is not one of {', '.join(PLANNER_BACKENDS)}")
+
+
 def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> ObjectiveFactory:
     """Planning in the true dynamics of each env's setting: pendulum's torch step, or the MuJoCo
     envs' own simulators (batched `mujoco.rollout`, on as many threads as torch uses)."""
@@ -70,34 +85,3 @@ def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> O
     else:
         rollout = SimulatorRollout([envs.make(env_name, s) for s in settings], cls.reward, torch.get_num_threads())
     return lambda obs, histories, log_factors, generators: (lambda actions: rollout.returns(obs, actions))
-
-
-def run_episodes(env_name: str, settings: Sequence[dict[str, float]], episode_length: int, policy: MPC,
-                 seeds: Sequence[int], history_length: int, split: str = "mpc") -> list[Episodes]:
-    """One closed-loop episode per setting, all envs advanced together; env i reset with seeds[i]."""
-    batch = [envs.make(env_name, s, episode_length=episode_length) for s in settings]
-    n = len(batch)
-    obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(batch, seeds, strict=True)])
-    obs_dim, act_dim = obs.shape[1], batch[0].action_space.shape[0]
-    histories = np.zeros((n, history_length, obs_dim + act_dim))
-    log_factors = torch.as_tensor(np.log([list(env.setting.values()) for env in batch]), dtype=torch.float32)
-    policy.reset(seeds)
-    record = {k: np.zeros((n, episode_length) + shape) for k, shape in
-              (("obs", (obs_dim,)), ("act", (act_dim,)), ("next", (obs_dim,)), ("rew", ()))}
-    for t in range(episode_length):
-        actions = policy.act(torch.as_tensor(obs, dtype=torch.float32),
-                             torch.as_tensor(histories, dtype=torch.float32), log_factors).double().numpy()
-        actions = np.clip(actions, -1.0, 1.0)
-        steps = [env.step(a) for env, a in zip(batch, actions, strict=True)]
-        next_obs = np.stack([s[0] for s in steps])
-        record["obs"][:, t], record["act"][:, t], record["next"][:, t] = obs, actions, next_obs
-        record["rew"][:, t] = [s[1] for s in steps]
-        histories = np.concatenate([histories[:, 1:], np.concatenate([next_obs - obs, actions], -1)[:, None]], 1)
-        obs = next_obs
-    return [
-        Episodes(env=env_name, split=split, setting=env.setting, seed=int(seed),
-                 observations=record["obs"][i], actions=record["act"][i], rewards=record["rew"][i],
-                 next_observations=record["next"][i], episode=np.zeros(episode_length, dtype=np.int64),
-                 timestep=np.arange(episode_length, dtype=np.int64))
-        for i, (env, seed) in enumerate(zip(batch, seeds, strict=True))
-    ]

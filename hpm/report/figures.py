@@ -5,6 +5,7 @@ prediction errors (Fig. 6), and learning curves over training iterations."""
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib
@@ -19,7 +20,6 @@ from hpm.io import atomic_path  # noqa: E402
 from hpm.report import paper  # noqa: E402
 
 METHOD_ORDER = ["random", "vanilla", "oracle", "true_dynamics", "context", "tmcl", "cadm", "ria", "hpm"]
-K_METHODS = {1: "hpm_k1", 2: "hpm_k2", 3: "hpm", 4: "hpm_k4", 5: "hpm_k5"}
 PCA_METHODS = paper.TABLE3_METHODS  # the paper's Figure 3 shows Table 3's methods, in its order
 PCA_TITLES = {"tmcl": "TMCL", "cadm": "CaDM", "ria": "RIA", "hpm": "HPM"}
 
@@ -134,13 +134,15 @@ def _keep_learned_methods_readable(ax, methods, means, low, high, references) ->
             bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
 
 
-def ablation_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
-    """Left: pendulum test return against k (hpm is k = 3). Right: CDE against Euclidean similarity."""
+def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, Mapping[str, str]]) -> list[Path]:
+    """Left: pendulum test return against k (hpm is k = 3). Right: CDE against Euclidean similarity.
+    `ablations`: the variants, hpm.pipeline.ablation_variants."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
     table = summary.set_index(["env", "method"])
-    ks = [k for k, m in K_METHODS.items() if ("pendulum", m) in table.index]
+    k_methods = dict(sorted((int(k), name) for k, name in ablations["top_k"].items()))
+    ks = [k for k, m in k_methods.items() if ("pendulum", m) in table.index]
     if ks:
-        rows = table.loc[[("pendulum", K_METHODS[k]) for k in ks]]
+        rows = table.loc[[("pendulum", k_methods[k]) for k in ks]]
         means = rows["mean"].to_numpy()
         err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
         left.errorbar(ks, means, yerr=err, marker="o", capsize=3)
@@ -153,11 +155,12 @@ def ablation_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     else:
         _empty(left, "k ablation not run")
     left.set_title("pendulum: sensitivity to k")
-    envs = [env for env in ("pendulum", "halfcheetah")
-            if (env, "hpm") in table.index and (env, "hpm_euclidean") in table.index]
+    similarity = [(ablations["similarity"].get(value), label) for value, label in (("cde", "CDE"),
+                                                                                   ("euclidean", "Euclidean"))]
+    envs = [env for env in ("pendulum", "halfcheetah") if all((env, method) in table.index for method, _ in similarity)]
     if envs:
         width = 0.35
-        for offset, (method, label) in enumerate((("hpm", "CDE"), ("hpm_euclidean", "Euclidean"))):
+        for offset, (method, label) in enumerate(similarity):
             rows = table.loc[[(env, method) for env in envs]]
             means = rows["mean"].to_numpy()
             err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
@@ -218,13 +221,14 @@ def read_logs(paths) -> pd.DataFrame:
 
 
 def write_all_figures(returns_summary: pd.DataFrame, prediction_summary: pd.DataFrame, pca: pd.DataFrame,
-                      logs: pd.DataFrame, envs: list[str], out_dir: str | Path) -> None:
+                      logs: pd.DataFrame, envs: list[str], ablations: Mapping[str, Mapping[str, str]],
+                      out_dir: str | Path) -> None:
     out_dir = Path(out_dir)
     for env in envs:
         pca_figure(pca, env, out_dir / artifacts.pca_figure(env))
     drawn = {
         "returns": lambda stem: returns_figure(returns_summary, stem),
-        "ablations": lambda stem: ablation_figure(returns_summary, stem),
+        "ablations": lambda stem: ablation_figure(returns_summary, stem, ablations),
         "prediction": lambda stem: prediction_figure(prediction_summary, stem),
         "learning_curves": lambda stem: learning_curves_figure(logs, stem),
     }

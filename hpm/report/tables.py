@@ -7,7 +7,7 @@ first averaged over its episodes (and, for aggregates, over settings).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -140,9 +140,10 @@ def _returns_comparison(returns: pd.DataFrame, better: str, worse: str, envs: tu
     return verdict, text + (f"; not run: {', '.join(missing)}" if missing else "")
 
 
-def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
+def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[str, Mapping[str, str]]) -> pd.DataFrame:
     """Each of the paper's claims with a verdict from the measured means (hpm.report.paper.CLAIMS):
-    holds, does not hold, or not run (a method or env the claim needs has no results)."""
+    holds, does not hold, or not run (a method or env the claim needs has no results).
+    `ablations`: Figure 5's variants, hpm.pipeline.ablation_variants."""
     rows = []
 
     def add(claim, verdict, evidence):
@@ -171,19 +172,21 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame) -> pd.DataFrame:
         add("hpm_clusters_best", verdict, "; ".join(texts))
 
     # 3. k > 1 above k = 1 (pendulum); hpm is k = 3
-    k_methods = {1: "hpm_k1", 2: "hpm_k2", 3: "hpm", 4: "hpm_k4", 5: "hpm_k5"}
+    k_methods = {int(k): name for k, name in ablations["top_k"].items()}
     values = {k: _mean_return(returns, "pendulum", m) for k, m in k_methods.items()}
     values = {k: v for k, v in values.items() if v is not None}
     if 1 not in values or len(values) < 2:
-        add("k_above_1_beats_k1", NOT_RUN, "pendulum needs hpm_k1 and at least one k > 1")
+        add("k_above_1_beats_k1", NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")
     else:
         text = ", ".join(f"k={k}: {v:.1f}" for k, v in sorted(values.items()))
         add("k_above_1_beats_k1", HOLDS if all(v > values[1] for k, v in values.items() if k > 1) else FAILS, text)
 
     # 4. CDE above Euclidean
-    result = _returns_comparison(returns, "hpm", "hpm_euclidean", ("pendulum", "halfcheetah"), lambda env, c, e: (
-        f"{env}: cde {c:.1f} vs euclidean {e:.1f}"))
-    add("cde_beats_euclidean", *(result or (NOT_RUN, "no hpm and hpm_euclidean returns for pendulum or halfcheetah")))
+    cde, euclidean = (ablations["similarity"].get(value) for value in ("cde", "euclidean"))
+    result = cde and euclidean and _returns_comparison(returns, cde, euclidean, ("pendulum", "halfcheetah"),
+                                                       lambda env, c, e: f"{env}: cde {c:.1f} vs euclidean {e:.1f}")
+    add("cde_beats_euclidean", *(result or (NOT_RUN, "no hpm returns with cde and with euclidean similarity "
+                                                     "for pendulum or halfcheetah")))
     return pd.DataFrame(rows)
 
 
@@ -261,6 +264,7 @@ def write_table(table: pd.DataFrame, out_dir: Path, name: str, markdown: pd.Data
 
 
 def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd.DataFrame,
+                     ablations: Mapping[str, Mapping[str, str]],
                      out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Writes every table; returns the returns and prediction summaries, which the figures plot."""
     out_dir = Path(out_dir)
@@ -274,5 +278,5 @@ def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd
     comparison = paper_vs_measured(clustering)
     write_table(comparison, out_dir, "paper_vs_measured", paper_vs_measured_markdown(comparison))
     write_table(table3_layout(comparison), out_dir, "table3")
-    write_table(claims(summary, clustering), out_dir, "claims")
+    write_table(claims(summary, clustering, ablations), out_dir, "claims")
     return summary, prediction_summary

@@ -22,10 +22,11 @@ import torch
 from hpm import artifacts, envs
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
+from hpm.interaction import run_episodes
 from hpm.io import atomic_path
 from hpm.methods import Batch, Dims
-from hpm.models.world import WorldModel
-from hpm.planning.mpc import MPC, model_objective_factory, run_episodes
+from hpm.models.world import WorldModel, cpu_state, save_world
+from hpm.planning.mpc import MPC, model_objective_factory
 from hpm.precision import precision_name
 from hpm.seeding import derive_seed
 from hpm.specs import TrainConfig
@@ -163,36 +164,9 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
         _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,
-                                           "world": _cpu(world.state_dict()), "optimizer": optimizer.state_dict(),
+                                           "world": cpu_state(world.state_dict()), "optimizer": optimizer.state_dict(),
                                            "collected": _episodes_to_state(collected), "log": log_rows})
     save_world(world, config, run_dir / artifacts.MODEL_FILE)
     with atomic_path(run_dir / artifacts.TRAINING_LOG_FILE) as tmp:
         pd.DataFrame(log_rows).to_csv(tmp, index=False)
     return world
-
-
-def _cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    return {k: v.detach().cpu() for k, v in state.items()}
-
-
-def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
-    with atomic_path(path) as tmp:
-        torch.save({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
-                    "state_dict": _cpu(world.state_dict())}, tmp)
-
-
-def load_world(path: str | Path, fingerprint: str | None = None) -> tuple[WorldModel, TrainConfig]:
-    """The model in `path` and its training config, on the CPU; with `fingerprint`, refuse a
-    model that another training config wrote (a stale or copied file)."""
-    path = Path(path)
-    try:
-        saved = torch.load(path, map_location="cpu", weights_only=False)
-        config = TrainConfig.from_dict(saved["config"])
-        world = WorldModel(Dims(**saved["dims"]), config.method_kind, config.method_options, config.dynamics)
-        world.load_state_dict(saved["state_dict"])
-    except Exception as error:  # any failure to read a model is the file's fault: say which
-        raise TrainingError(f"model file {path} is unreadable or incompatible ({error})") from error
-    if fingerprint is not None and config.fingerprint() != fingerprint:
-        raise TrainingError(f"model file {path} was trained with another config (fingerprint {config.fingerprint()}, "
-                            f"this config's is {fingerprint}); rerun its train job, e.g. snakemake --forcerun train")
-    return world.eval(), config

@@ -32,10 +32,11 @@ rule report:
         runtime=60,
     params:
         envs=" ".join(pipeline.embedded_envs(config)),
+        ablations=pipeline.as_json(pipeline.ablation_variants(config)),
         tables=lambda w, output: os.path.dirname(output.tables[0]),
         figures=lambda w, output: os.path.dirname(output.figures[0]),
     shell:
         "hpm report --returns {input.returns} --prediction {input.prediction}"
         " --clustering {input.clustering} --pca {input.pca} --logs {input.logs}"
-        " --random-data {input.random} --envs {params.envs}"
+        " --random-data {input.random} --envs {params.envs} --ablations '{params.ablations}'"
         " --tables {params.tables} --figures {params.figures} > {log} 2>&1"
