@@ -21,11 +21,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from hpm import pipeline
+from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.clustering import SCORE_COLUMNS, evaluate_clustering
 from hpm.evaluation.embeddings import evaluate_embeddings
-from hpm.specs import DynamicsConfig, TrainConfig
 from hpm.training import loop
 
 
@@ -49,10 +50,11 @@ def main() -> None:
     if not all(split_files.values()):
         raise SystemExit(f"no collected data under {data_dir}: run the collect stage first")
     train_files = split_files["train"]
-    config = TrainConfig(env=args.env, method=args.kind, method_kind=args.kind, seed=args.seed, base_seed=0,
-                              episode_length=len(train_files[0].rewards), train_settings=[],
-                              method_options=options, epochs=args.epochs,
-                              dynamics=DynamicsConfig(hidden=args.hidden, layers=args.layers))
+    paper = load_config(DEFAULT_CONFIG)  # the rest as in the paper's protocol
+    config = pipeline.train_config(paper, args.env, "vanilla", args.seed, method=args.kind, method_kind=args.kind,
+                                   base_seed=0, episode_length=len(train_files[0].rewards), train_settings=[],
+                                   method_options=options, epochs=args.epochs,
+                                   dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
     data = TransitionSet.from_episodes(train_files, config.history_length)
     world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)
     optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)

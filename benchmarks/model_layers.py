@@ -24,10 +24,10 @@ import time
 import torch
 from planner_throughput import matmul_rate
 
-from hpm import envs
+from hpm import envs, pipeline
+from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
-from hpm.specs import DynamicsConfig
 
 CONTEXT_DIM, HISTORY_LENGTH = 10, 10  # the paper's z and history (K) sizes
 
@@ -66,7 +66,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
-    config = DynamicsConfig()
+    config = pipeline.dynamics_config(load_config(DEFAULT_CONFIG))  # the paper's 4 x 200 swish x 5
     cls = envs.env_class(args.env)
     env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]

@@ -48,14 +48,15 @@ except ImportError as error:
 
 from planner_throughput import cpu_model, matmul_rate  # beside this script: the same reference and CPU name
 
-from hpm import envs, precision
+from hpm import envs, pipeline, precision
+from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory
-from hpm.specs import CEMConfig, DynamicsConfig
 
 ENV = "halfcheetah"
-CEM = CEMConfig()  # the paper's: 200 x 30 x 5, 50 elites, alpha 0.1
+PAPER = load_config(DEFAULT_CONFIG)
+CEM = pipeline.planner_config(PAPER)  # the paper's: 200 x 30 x 5, 50 elites, alpha 0.1
 PARTICLES, CONTEXT_DIM, ENSEMBLE, HIDDEN, LAYERS = 20, 10, 5, 200, 4
 
 
@@ -69,7 +70,7 @@ def ours(obs: np.ndarray, obs_dim: int, act_dim: int, dtype: torch.dtype):
     """One env step of this project's planner (a fresh MPC each call: no warm start, like mbrl's first step)."""
     torch.manual_seed(0)
     world = WorldModel(Dims(obs_dim, act_dim, 2, 10), "context", {"context_dim": CONTEXT_DIM},
-                       DynamicsConfig(hidden=HIDDEN, layers=LAYERS, ensemble_size=ENSEMBLE)).eval()
+                       pipeline.dynamics_config(PAPER, hidden=HIDDEN, layers=LAYERS, ensemble_size=ENSEMBLE)).eval()
     factory = model_objective_factory(world, ENV, PARTICLES, rows_per_pass=4000, dtype=dtype)
     obs_t = torch.as_tensor(obs[None], dtype=torch.float32)
     histories, log_factors = torch.zeros(1, 10, obs_dim + act_dim), torch.zeros(1, 2)

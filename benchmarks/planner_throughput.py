@@ -22,12 +22,12 @@ import time
 import numpy as np
 import torch
 
-from hpm import envs, precision
+from hpm import envs, pipeline, precision
+from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.device import resolve_device
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
 from hpm.planning.mpc import MPC, model_objective_factory
-from hpm.specs import CEMConfig, DynamicsConfig
 
 
 def synchronize(device: torch.device) -> None:
@@ -97,12 +97,13 @@ def cpu_model() -> str:
 
 
 def measure(args, device: torch.device, dtype: torch.dtype) -> None:
-    cem, particles = CEMConfig(), 20
+    paper = load_config(DEFAULT_CONFIG)
+    cem, particles = pipeline.planner_config(paper), 20  # the paper's planner
     cls = envs.env_class(args.env)
     env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10},
-                       DynamicsConfig())
+                       pipeline.dynamics_config(paper))
     world.to(device).eval()
     peak = matmul_rate(args.matmul_size, device=device, dtype=dtype)
     print(f"env {args.env}, device {device}, threads {args.threads}, "

@@ -17,6 +17,7 @@ import yaml
 from hpm import catalog, precision
 
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "config.yaml"  # the paper's protocol
 
 
 class ConfigError(ValueError):

@@ -6,13 +6,14 @@ no torch (hpm.catalog, hpm.specs): on a cluster every job parses the workflow tw
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping
 from typing import Any
 
 from hpm import artifacts, catalog
 from hpm.settings import SPLIT_FACTORS, setting_id, settings_of
-from hpm.specs import TrainConfig
+from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 
 DATA_SPLITS = tuple(SPLIT_FACTORS)
 
@@ -160,9 +161,24 @@ def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, A
     }
 
 
+def train_config(config: Mapping, env: str, method: str, seed: int, **overrides) -> TrainConfig:
+    """The training run's typed config, with any field replaced (tests and benchmarks shrink it)."""
+    return dataclasses.replace(TrainConfig.from_dict(train_spec(config, env, method, seed)), **overrides)
+
+
+def dynamics_config(config: Mapping, **overrides) -> DynamicsConfig:
+    """The config's dynamics model (key `model`), with any field replaced."""
+    return dataclasses.replace(DynamicsConfig(**_model_and_planner(config)["dynamics"]), **overrides)
+
+
+def planner_config(config: Mapping, **overrides) -> CEMConfig:
+    """The config's CEM planner (key `planner`), with any field replaced."""
+    return dataclasses.replace(CEMConfig(**_model_and_planner(config)["planner"]), **overrides)
+
+
 def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:
     """What the evaluation stages check a model file against (TrainConfig.fingerprint)."""
-    return TrainConfig.from_dict(train_spec(config, env, method, seed)).fingerprint()
+    return train_config(config, env, method, seed).fingerprint()
 
 
 def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:

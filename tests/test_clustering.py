@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from paper_config import dynamics
 
 from hpm.cli import main
 from hpm.evaluation.clustering import SCORE_COLUMNS, cluster_scores, episode_means, evaluate_clustering, pca_coordinates
@@ -10,7 +11,6 @@ from hpm.evaluation.embeddings import evaluate_embeddings
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
 from hpm.models.world import WorldModel
-from hpm.specs import DynamicsConfig
 
 
 def synthetic(perfect: bool, clusters=4, per_cluster=50, dim=6, seed=0):
@@ -76,7 +76,7 @@ def test_oracle_embeddings_on_held_out_episodes_cluster_perfectly(tmp_path):
     clusters are exact; rows start once the history is full and follow the stride."""
     settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}, {"mass": 1.5, "length": 1.5}]
     files = [collect_random_episodes("pendulum", "test", s, 2, 30, 0) for s in settings]
-    world = WorldModel(Dims(3, 1, 2, 10), "oracle", {}, DynamicsConfig(hidden=8, layers=1, ensemble_size=1))
+    world = WorldModel(Dims(3, 1, 2, 10), "oracle", {}, dynamics(hidden=8, layers=1, ensemble_size=1))
     table = evaluate_embeddings("pendulum", "oracle", 0, world, {"test": files}, history_length=10, stride=5)
     assert sorted(table["timestep"].unique()) == [10, 15, 20, 25]
     assert len(table) == 3 * 2 * 4 and table["trajectory"].nunique() == 6

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import torch
 import torch.nn.functional as F
+from paper_config import dynamics, training
 
 import hpm.training.loop as loop
 from hpm.data.episodes import Episodes
@@ -20,12 +21,11 @@ from hpm.methods.hpm import environment_prototypes
 from hpm.methods.relational import direct_effect_distance, relational_loss, similarity
 from hpm.models.dynamics import DynamicsModel
 from hpm.models.world import WorldModel
-from hpm.specs import DynamicsConfig, TrainConfig
 from tests.test_models_and_training import tiny_config
 
 OBS, ACT, K = 3, 1, 4
 DIMS = Dims(OBS, ACT, 2, K, num_trajectories=6)
-SMALL = DynamicsConfig(hidden=16, layers=2, ensemble_size=2)
+SMALL = dynamics(hidden=16, layers=2, ensemble_size=2)
 
 
 def random_batch(seed=0, members=2, segments=6, steps=3, trajectories=3):
@@ -323,9 +323,9 @@ def test_each_method_learns_a_two_environment_system(kind):
                               next_observations=np.array(nxt), episode=np.zeros(40, dtype=np.int64),
                               timestep=np.arange(40)))
     data = TransitionSet.from_episodes(files, K)
-    config = TrainConfig(env="pendulum", method=kind, method_kind=kind, seed=0, base_seed=0, episode_length=40,
-                              train_settings=[], dynamics=DynamicsConfig(hidden=32, layers=2, ensemble_size=2,
-                                                                         probabilistic=False),
+    config = training(method=kind, method_kind=kind, seed=0, base_seed=0, episode_length=40,
+                              train_settings=[], dynamics=dynamics(hidden=32, layers=2, ensemble_size=2,
+                                                                   probabilistic=False),
                               history_length=K, epochs=60, batch_size=64, segments_per_trajectory=2,
                               method_options={"context_dim": 4, "encoder_hidden": [32],
                                               **({"relation_samples": 24} if kind in ("hpm", "ria") else {}),

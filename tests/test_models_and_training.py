@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from paper_config import dynamics, planner, training
 
 import hpm.training.loop as loop
 from hpm import cli
@@ -22,7 +23,6 @@ from hpm.evaluation.returns import evaluate_returns
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
 from hpm.models.world import ModelFileError, WorldModel, load_world
-from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 from hpm.training.loop import TrainingError, train
 
 
@@ -49,9 +49,9 @@ def test_model_recovers_a_known_linear_system(probabilistic):
     a_matrix = np.array([[0.9, 0.2, 0.0], [-0.1, 0.8, 0.1], [0.0, 0.3, 0.7]])
     b_matrix = np.array([[0.5, 0.0], [0.0, 0.3], [0.2, -0.4]])
     data = TransitionSet.from_episodes(linear_system_episodes(rng, a_matrix, b_matrix), history_length=3)
-    config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
-                         episode_length=50, train_settings=[{"mass": 1.0, "length": 1.0}],
-                         dynamics=DynamicsConfig(hidden=64, layers=2, ensemble_size=2, probabilistic=probabilistic),
+    config = training(method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
+                      episode_length=50, train_settings=[{"mass": 1.0, "length": 1.0}],
+                      dynamics=dynamics(hidden=64, layers=2, ensemble_size=2, probabilistic=probabilistic),
                          epochs=60, batch_size=64, learning_rate=3e-3)
     torch.manual_seed(0)
     world = WorldModel(Dims(3, 2, 2, 3), "vanilla", {}, config.dynamics)
@@ -69,11 +69,11 @@ def test_model_recovers_a_known_linear_system(probabilistic):
 def tiny_config(**overrides):
     settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}]
     base = dict(env="pendulum", method="oracle", method_kind="oracle", seed=0, base_seed=0, episode_length=25,
-                train_settings=settings, dynamics=DynamicsConfig(hidden=32, layers=2, ensemble_size=2),
-                planner=CEMConfig(horizon=5, population=20, elites=5, iterations=2), particles=2, iterations=3,
+                train_settings=settings, dynamics=dynamics(hidden=32, layers=2, ensemble_size=2),
+                planner=planner(horizon=5, population=20, elites=5, iterations=2), particles=2, iterations=3,
                 epochs=2, batch_size=32, episodes_per_iteration=2)
     base.update(overrides)
-    return TrainConfig(**base)
+    return training(**base)
 
 
 @pytest.fixture(scope="module")

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 import torch
+from paper_config import dynamics, planner
 
 from hpm import envs
 from hpm.interaction import run_episodes
 from hpm.planning.cem import optimize
 from hpm.planning.mpc import MPC, true_objective_factory
-from hpm.specs import CEMConfig
 
-CONFIG = CEMConfig(horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25)
+CONFIG = planner(horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25)
 
 
 def quadratic(targets):
@@ -43,7 +43,7 @@ def test_batched_planning_equals_separate_calls():
         torch.testing.assert_close(alone[0], batched[i], rtol=0, atol=0)
 
 
-PLANNER = CEMConfig(horizon=20, population=100, elites=20, iterations=3)
+PLANNER = planner(horizon=20, population=100, elites=20, iterations=3)
 
 
 def test_batched_mpc_episodes_equal_separate_ones():
@@ -156,9 +156,9 @@ def test_simulator_rollout_ranks_diverging_candidates_last_on_any_thread_count()
 def test_true_dynamics_planner_runs_the_halfcheetah_forward():
     settings = [{"mass": 1.0, "damping": 1.0}, {"mass": 1.5, "damping": 0.5}]
     seeds = [0, 1]
-    planner = CEMConfig(horizon=10, population=50, elites=10, iterations=3)
+    cem = planner(horizon=10, population=50, elites=10, iterations=3)
     planned = run_episodes("halfcheetah", settings, 30,
-                           MPC(true_objective_factory("halfcheetah", settings), planner, 6), seeds, 10)
+                           MPC(true_objective_factory("halfcheetah", settings), cem, 6), seeds, 10)
     random_returns = random_action_returns("halfcheetah", settings, seeds, 30)
     planned_returns = [e.rewards.sum() for e in planned]
     # about 60 against -8 to -17 over 30 steps: it runs forward, random actions flail
@@ -168,11 +168,10 @@ def test_true_dynamics_planner_runs_the_halfcheetah_forward():
 def untrained_world(obs_dim, act_dim):
     from hpm.methods import Dims
     from hpm.models.world import WorldModel
-    from hpm.specs import DynamicsConfig
 
     torch.manual_seed(0)
     return WorldModel(Dims(obs_dim, act_dim, 2, 10), "context", {"context_dim": 4},
-                      DynamicsConfig(hidden=32, layers=2, ensemble_size=2, probabilistic=True))
+                      dynamics(hidden=32, layers=2, ensemble_size=2, probabilistic=True))
 
 
 @pytest.mark.parametrize("rows_per_pass", [0, 1])
@@ -185,10 +184,10 @@ def test_batched_model_planning_equals_separate(rows_per_pass):
     world = untrained_world(18, 6)
     settings = [{"mass": 0.8, "damping": 0.8}, {"mass": 1.2, "damping": 1.2}, {"mass": 1.0, "damping": 1.0}]
     seeds = [3, 4, 5]
-    planner = CEMConfig(horizon=5, population=30, elites=6, iterations=2)
+    cem = planner(horizon=5, population=30, elites=6, iterations=2)
 
     def plan(indices):
-        policy = MPC(model_objective_factory(world, "halfcheetah", 4, rows_per_pass), planner, 6)
+        policy = MPC(model_objective_factory(world, "halfcheetah", 4, rows_per_pass), cem, 6)
         return run_episodes("halfcheetah", [settings[i] for i in indices], 6, policy, [seeds[i] for i in indices], 10)
 
     together = plan([0, 1, 2])

@@ -5,6 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from paper_config import dynamics, planner, training
 from workflow_runs import REPO, SMOKE
 
 import hpm.training.loop as loop
@@ -16,7 +17,6 @@ from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
 from hpm.models.world import WorldModel, save_world
 from hpm.planning.rollouts import ModelRollout
-from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 
 SKYLAKE = {"fpu", "avx2", "avx512f", "avx512bw", "avx512vl"}  # AVX-512 without bfloat16
 SAPPHIRE_RAPIDS = SKYLAKE | {"avx512_bf16", "amx_bf16", "amx_tile"}
@@ -66,10 +66,10 @@ def trained_pendulum_world():
     that its returns separate good and bad action sequences, as a planner's model does."""
     settings = [{"mass": 1.0, "length": 1.0}]
     data = [collect_random_episodes("pendulum", "train", s, 8, 100, 0) for s in settings]
-    config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
-                         episode_length=100, train_settings=settings,
-                         dynamics=DynamicsConfig(hidden=64, layers=3, ensemble_size=2), epochs=30, batch_size=64,
-                         learning_rate=3e-3)
+    config = training(method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
+                      episode_length=100, train_settings=settings,
+                      dynamics=dynamics(hidden=64, layers=3, ensemble_size=2), epochs=30, batch_size=64,
+                      learning_rate=3e-3)
     torch.manual_seed(0)
     world = WorldModel(Dims(3, 1, 2, 10), "vanilla", {}, config.dynamics)
     optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
@@ -112,17 +112,17 @@ def test_bfloat16_planning_chooses_float32s_elites(trained_pendulum_world):
 def test_returns_and_training_logs_record_the_planner_precision(tmp_path, trained_pendulum_world, capsys):
     spec = dict(env_name="pendulum", method="vanilla", seed=0, base_seed=0,
                 splits={"test": [{"mass": 1.0, "length": 1.0}]}, episodes_per_setting=1, episode_length=3,
-                planner=CEMConfig(horizon=3, population=10, elites=2, iterations=1), history_length=10, particles=2)
+                planner=planner(horizon=3, population=10, elites=2, iterations=1), history_length=10, particles=2)
     table = evaluate_returns(world=trained_pendulum_world, planner_dtype=torch.bfloat16, **spec)
     assert set(table["planner_precision"]) == {"bfloat16"}
     # the true dynamics: the simulator backend, no world
     assert set(evaluate_returns(backend="simulator", **spec)["planner_precision"]) == {"simulator"}
     settings = [{"mass": 1.0, "length": 1.0}]
-    config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
-                         episode_length=12, train_settings=settings,
-                         dynamics=DynamicsConfig(hidden=16, layers=1, ensemble_size=2), iterations=2, epochs=1,
-                         batch_size=16, episodes_per_iteration=1, particles=2,
-                         planner=CEMConfig(horizon=3, population=10, elites=2, iterations=1))
+    config = training(method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
+                      episode_length=12, train_settings=settings,
+                      dynamics=dynamics(hidden=16, layers=1, ensemble_size=2), iterations=2, epochs=1,
+                      batch_size=16, episodes_per_iteration=1, particles=2,
+                      planner=planner(horizon=3, population=10, elites=2, iterations=1))
     data = [collect_random_episodes("pendulum", "train", s, 1, 12, 0) for s in settings]
     loop.train(config, data, tmp_path / "run", planner_dtype=torch.bfloat16)
     log = pd.read_csv(tmp_path / "run" / "log.csv")
@@ -131,14 +131,14 @@ def test_returns_and_training_logs_record_the_planner_precision(tmp_path, traine
 
 def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, trained_pendulum_world, monkeypatch,
                                                                     capsys):
-    config = TrainConfig(env="pendulum", method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
-                         episode_length=2, train_settings=[{"mass": 1.0, "length": 1.0}],
-                         dynamics=trained_pendulum_world.dynamics.config)
+    config = training(method="vanilla", method_kind="vanilla", seed=0, base_seed=0,
+                      episode_length=2, train_settings=[{"mass": 1.0, "length": 1.0}],
+                      dynamics=trained_pendulum_world.dynamics.config)
     save_world(trained_pendulum_world, config, tmp_path / "model.pt")
     spec = ('{"env_name": "pendulum", "method": "vanilla", "seed": 0, "base_seed": 0, "backend": "model", '
             '"splits": {"test": [{"mass": 1.0, "length": 1.0}]}, "episodes_per_setting": 1, "episode_length": 2, '
-            '"planner": {"horizon": 2, "population": 8, "elites": 2, "iterations": 1}, "history_length": 10, '
-            '"particles": 2}')
+            '"planner": {"horizon": 2, "population": 8, "elites": 2, "iterations": 1, "alpha": 0.1, "init_var": 0.25}, '
+            '"history_length": 10, "particles": 2}')
     args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt")]
     assert cli.main(args + ["--out", str(tmp_path / "returns.csv"), "--precision", "auto"]) == 0
     expected = "bfloat16" if NATIVE_HERE else "float32"

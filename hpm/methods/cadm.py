@@ -19,7 +19,8 @@ class CaDM(EncoderMethod):
 
     def __init__(self, dims, options, dynamics_config: DynamicsConfig | None = None):
         super().__init__(dims, options, dynamics_config)
-        dynamics_config = dynamics_config or DynamicsConfig()
+        if dynamics_config is None:
+            raise ValueError("cadm (and ria) build a backward model like the forward one: give its dynamics_config")
         # The forward model's architecture, deterministic (an MSE loss), member for member.
         # Its "obs" is s_{t+1} and its target delta s_t - s_{t+1}.
         config = dataclasses.replace(dynamics_config, probabilistic=False)
