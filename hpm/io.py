@@ -13,7 +13,8 @@ from pathlib import Path
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds.
 
-    The temporary name keeps the final suffix (numpy and pandas pick formats by suffix). The
+    The temporary name (hidden: `.<stem>.<random>.tmp<suffix>`) keeps the final suffix (numpy
+    and pandas pick formats by suffix); a complete write removes what a killed one left. The
     file gets the mode any new file gets under the user's umask (mkstemp's is 0600, which
     would survive the rename and hide results from the rest of a group on a shared cluster).
     """
@@ -26,9 +27,20 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp_path
         os.chmod(tmp_path, 0o666 & ~_umask())
         os.replace(tmp_path, path)
+        _remove_stale_temporaries(path)
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """A writer killed mid-write (SIGKILL: no cleanup runs) leaves its hidden temporary file;
+    the next complete write of the same artifact removes it. One job writes each artifact, so
+    any other temporary of this path is such a leftover."""
+    prefix, suffix = f".{path.stem}.", f".tmp{path.suffix}"
+    for sibling in path.parent.iterdir():
+        if sibling.name.startswith(prefix) and sibling.name.endswith(suffix):
+            sibling.unlink(missing_ok=True)
 
 
 def _umask() -> int:

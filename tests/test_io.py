@@ -30,3 +30,13 @@ def test_results_get_the_users_umask_not_mkstemps_0600(tmp_path, umask, mode):
     finally:
         os.umask(previous)
     assert stat.S_IMODE((tmp_path / "returns.csv").stat().st_mode) == mode
+
+
+def test_a_complete_write_removes_what_a_killed_writer_left(tmp_path):
+    left = tmp_path / ".last.abc123.tmp.pt"  # a writer of last.pt killed before its rename
+    left.write_bytes(b"half")
+    other = tmp_path / ".model.xyz.tmp.pt"  # another artifact's: not this write's to remove
+    other.write_bytes(b"half")
+    with atomic_path(tmp_path / "last.pt") as tmp:
+        tmp.write_bytes(b"whole")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".model.xyz.tmp.pt", "last.pt"]

@@ -52,9 +52,12 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
     interrupted = mid_training()
     assert interrupted, "the workflow ended before a training job could be interrupted"
     before = outputs(tmp_path)
-    # Atomic writes: no file a job left is partial, even when its job died.
+    # Atomic writes: a file a job left under its own name is complete, even when its job died;
+    # what a write cut short leaves is hidden and named as a temporary (.<stem>.<random>.tmp<suffix>).
     for path in before:
-        assert not Path(path).name.startswith(".") and ".tmp" not in Path(path).name, path
+        name = Path(path).name
+        assert name.startswith(".") == (".tmp" in name), path
+    before = {p: t for p, t in before.items() if not Path(p).name.startswith(".")}
 
     snakemake(tmp_path, "--unlock", configfiles=configs)  # a hard kill leaves the lock behind
     snakemake(tmp_path, "-j2", "all", configfiles=configs)
@@ -66,6 +69,7 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
         assert "resuming from iteration 1" in log.read_text()
     produced = metric_bytes(tmp_path)
     assert produced == subset(metric_bytes(smoke_run), produced) and len(produced) == 18
+    assert [p for p in after if Path(p).name.startswith(".")] == []  # the rerun's writes removed any leftover
 
 
 def test_corrupt_data_file_fails_only_the_jobs_that_read_it(smoke_run, tmp_path):

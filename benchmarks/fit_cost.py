@@ -1,0 +1,70 @@
+"""What one gradient step of each method's fit costs, and what a training budget therefore
+costs at a data volume: the figures a preset's budget is sized from.
+
+    python benchmarks/fit_cost.py --methods tmcl cadm ria hpm --transitions 40000 \
+        --epochs 10 --iterations 2 [--hidden 200 --layers 4] [--threads 1] [--fit-epochs 1]
+
+Fits on random-action pendulum data (11 training settings, 200-step episodes) as the train
+stage does (the paper's config.yaml with the model size given), times `--fit-epochs` epochs
+over that data after a warm-up epoch, and prints seconds per step, the steps of one epoch over
+`--transitions` transitions (the train stage's sampler: transitions / batch), and the fit
+time of `--iterations` x `--epochs` epochs at that volume. The MPC episodes a training run
+also collects are not in these figures (benchmarks/planner_throughput.py times the planner).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+import numpy as np
+import torch
+
+from hpm import pipeline
+from hpm.config import DEFAULT_CONFIG, load_config
+from hpm.data.transitions import TransitionSet
+from hpm.interaction import collect_random_episodes
+from hpm.training import loop
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--methods", nargs="+", default=["tmcl", "cadm", "ria", "hpm"])
+    parser.add_argument("--transitions", type=int, default=40000, help="the data volume an epoch covers")
+    parser.add_argument("--epochs", type=int, default=10)
+    parser.add_argument("--iterations", type=int, default=2)
+    parser.add_argument("--hidden", type=int, default=200)
+    parser.add_argument("--layers", type=int, default=4)
+    parser.add_argument("--fit-epochs", type=int, default=1,
+                        help="timed epochs over the benchmark's 4,400 transitions (about 18 steps each)")
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    paper = load_config(DEFAULT_CONFIG)
+    settings = pipeline.env_settings(paper, "pendulum", "train")
+    files = [collect_random_episodes("pendulum", "train", s, 2, 200, 0) for s in settings]
+    print(f"threads {args.threads}, model {args.layers} x {args.hidden}, batch {paper['training']['batch_size']}, "
+          f"{args.transitions} transitions per epoch, {args.iterations} x {args.epochs} epochs")
+    print(f"{'method':>8} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8}")
+    for method in args.methods:
+        config = pipeline.train_config(paper, "pendulum", method, 0,
+                                       dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
+        data = TransitionSet.from_episodes(files, config.history_length)
+        world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)
+        optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
+        sampler = loop.SegmentSampler(data, config, world.dynamics.ensemble_size)
+        steps_per_epoch = max(1, args.transitions // (sampler.trajectories_per_batch * sampler.per_trajectory
+                                                      * sampler.segment_length))
+        loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=1), np.random.default_rng(0))  # warm-up
+        started = time.perf_counter()
+        loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=args.fit_epochs), np.random.default_rng(1),
+                 iteration=1)
+        per_step = (time.perf_counter() - started) / (sampler.steps_per_epoch * args.fit_epochs)
+        fit_seconds = per_step * steps_per_epoch * args.epochs * args.iterations
+        print(f"{method:>8} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
+              f"{fit_seconds:>8.0f}")
+
+
+if __name__ == "__main__":
+    main()
