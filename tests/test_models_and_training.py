@@ -22,7 +22,7 @@ from hpm.device import resolve_device
 from hpm.evaluation.returns import evaluate_returns
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import ModelFileError, WorldModel, load_world
+from hpm.models.world import ModelFileError, WorldModel, load_world, save_world
 from hpm.training.loop import TrainingError, train
 
 
@@ -125,6 +125,9 @@ def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
     world = train(tiny_config(iterations=1), initial_data, tmp_path)
     loaded, config = load_world(tmp_path / "model.pt")
     assert config == tiny_config(iterations=1)
+    saved = (tmp_path / "model.pt").read_bytes()
+    save_world(loaded, config, tmp_path / "again.pt")
+    assert (tmp_path / "again.pt").read_bytes() == saved  # the same model, the same bytes
     for key, value in world.state_dict().items():
         torch.testing.assert_close(loaded.state_dict()[key], value)
     (tmp_path / "model.pt").write_bytes(b"not a model")

@@ -36,11 +36,12 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     assert listed == expected
     dry = snakemake(tmp_path, "-n", "all")
     assert f"collect          {len(expected)}" in dry.stdout
-    # 6 learned methods x 6 envs train and predict, plus hpm_k1 (pendulum) and hpm_euclidean
-    # (pendulum, halfcheetah); true_dynamics plans in all 6 envs; all but vanilla are clustered
-    assert "train            39" in dry.stdout and "prediction       39" in dry.stdout
-    assert "returns          45" in dry.stdout
-    assert "embeddings       33" in dry.stdout and "clustering       33" in dry.stdout
+    # 6 learned methods x 2 envs and 3 x 4 envs train and predict, plus hpm_k1 (pendulum) and
+    # hpm_euclidean (pendulum, halfcheetah); true_dynamics plans in all 6 envs; all but vanilla
+    # are clustered
+    assert "train            27" in dry.stdout and "prediction       27" in dry.stdout
+    assert "returns          33" in dry.stdout
+    assert "embeddings       21" in dry.stdout and "clustering       21" in dry.stdout
     assert re.search(r"^report\s+1$", dry.stdout, re.MULTILINE)
     assert not (tmp_path / "results").exists()
 
@@ -59,14 +60,20 @@ def test_smoke_run_writes_valid_data(smoke_run):
 
 
 LEARNED = ("vanilla", "oracle", "cadm", "tmcl", "ria", "hpm")
+IN_TWO_ENVS = {"oracle", "cadm", "tmcl"}  # the smoke preset runs these in pendulum and halfcheetah only
 VARIANTS = {("pendulum", "hpm_k1"), ("pendulum", "hpm_euclidean"), ("halfcheetah", "hpm_euclidean")}
+
+
+def learned_runs(config, clustered=False):
+    return {(env, m) for env in config["envs"] for m in LEARNED
+            if (env in ("pendulum", "halfcheetah") or m not in IN_TWO_ENVS) and not (clustered and m == "vanilla")}
 
 
 def test_smoke_run_trains_and_evaluates_every_method(smoke_run):
     _, config = expected_data_files()
     returns = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("returns.csv"))
     runs = set(returns.groupby(["env", "method"]).groups)
-    learned = {(env, m) for env in config["envs"] for m in LEARNED} | VARIANTS
+    learned = learned_runs(config) | VARIANTS
     assert runs == learned | {(env, "true_dynamics") for env in config["envs"]}
     assert (returns.groupby(["env", "method"]).size() == 4).all()  # (2 test + 2 train settings) x 1 episode
     assert returns["return"].notna().all()
@@ -84,7 +91,7 @@ def test_smoke_run_clusters_every_learned_context(smoke_run):
     scores = pd.concat(pd.read_csv(p) for p in (smoke_run / "results" / "eval").rglob("clustering.csv"))
     clustered = {(env, m) for env, m in scores.groupby(["env", "method"]).groups}
     _, config = expected_data_files()
-    assert clustered == {(env, m) for env in config["envs"] for m in LEARNED if m != "vanilla"} | VARIANTS
+    assert clustered == learned_runs(config, clustered=True) | VARIANTS
     assert set(scores["split"]) == {"train", "test"} and (scores["settings"] == 2).all()
     assert list(scores.columns[-len(SCORE_COLUMNS):]) == list(SCORE_COLUMNS)
     assert scores[list(SCORE_COLUMNS)].notna().all().all() and (scores["episodes"] == 4).all()  # 2 settings x 2

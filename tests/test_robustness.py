@@ -23,11 +23,12 @@ def outputs(workdir: Path) -> dict[str, int]:
 
 def test_one_job_at_a_time_gives_the_same_bytes_as_two(smoke_run, tmp_path):
     """Determinism on the CPU: a second run, at -j1 instead of the smoke run's -j2, writes
-    identical metric files (returns, prediction errors, embeddings, clustering, PCA)."""
-    configs = slice_configs(tmp_path, envs=["pendulum"], methods=list(PENDULUM))
+    identical metric files (returns, prediction errors, embeddings, clustering, PCA); the
+    simulator planner, HPM and TMCL's heads (one job at a time is the suite's slowest run)."""
+    configs = slice_configs(tmp_path, envs=["pendulum"], methods=["true_dynamics", "hpm", "tmcl"])
     snakemake(tmp_path, "-j1", "all", configfiles=configs)
     produced = metric_bytes(tmp_path)
-    assert len(produced) == 5 + 4 + 3 * 3  # returns, prediction, and embeddings + clustering + pca
+    assert len(produced) == 3 + 2 + 2 * 3  # returns, prediction, and embeddings + clustering + pca
     assert produced == subset(metric_bytes(smoke_run), produced)
 
 

@@ -48,10 +48,16 @@ def cpu_state(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     return {k: v.detach().cpu() for k, v in state.items()}
 
 
+def save_torch(state, path: Path) -> None:
+    """torch.save, atomically, and the same bytes for the same state: given a path, torch names
+    the archive's folder after the (temporary, random) file name; given a file, "archive"."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        torch.save(state, handle)
+
+
 def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
-    with atomic_path(path) as tmp:
-        torch.save({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
-                    "state_dict": cpu_state(world.state_dict())}, tmp)
+    save_torch({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
+                "state_dict": cpu_state(world.state_dict())}, path)
 
 
 def load_world(path: str | Path, fingerprint: str | None = None) -> tuple[WorldModel, TrainConfig]:

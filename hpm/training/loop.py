@@ -25,7 +25,7 @@ from hpm.data.transitions import TransitionSet
 from hpm.interaction import run_episodes
 from hpm.io import atomic_path
 from hpm.methods import Batch, Dims
-from hpm.models.world import WorldModel, cpu_state, save_world
+from hpm.models.world import WorldModel, cpu_state, save_torch, save_world
 from hpm.planning.mpc import MPC, model_objective_factory
 from hpm.precision import precision_name
 from hpm.seeding import derive_seed
@@ -99,8 +99,7 @@ def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet
 
 
 def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    with atomic_path(path) as tmp:
-        torch.save(state, tmp)
+    save_torch(state, path)
 
 
 def _episodes_to_state(episodes: Sequence[Episodes]) -> list[dict[str, Any]]:
