@@ -4,12 +4,13 @@ costs at a data volume: the figures a preset's budget is sized from.
     python benchmarks/fit_cost.py --methods tmcl cadm ria hpm --transitions 40000 \
         --epochs 10 --iterations 2 [--hidden 200 --layers 4] [--threads 1] [--fit-epochs 1]
 
-Fits on random-action pendulum data (11 training settings, 200-step episodes) as the train
+Fits on random-action data of `--env` (11 training settings, `--episodes` each) as the train
 stage does (the paper's config.yaml with the model size given), times `--fit-epochs` epochs
-over that data after a warm-up epoch, and prints seconds per step, the steps of one epoch over
-`--transitions` transitions (the train stage's sampler: transitions / batch), and the fit
-time of `--iterations` x `--epochs` epochs at that volume. The MPC episodes a training run
-also collects are not in these figures (benchmarks/planner_throughput.py times the planner).
+over that data (4,400 transitions by default) after a warm-up epoch, and prints seconds per
+step, the steps of one epoch over `--transitions` transitions (the train stage's sampler:
+transitions / batch), and the fit time of `--iterations` x `--epochs` epochs at that volume.
+The MPC episodes a training run also collects are not in these figures
+(benchmarks/planner_throughput.py times the planner).
 """
 
 from __future__ import annotations
@@ -30,6 +31,11 @@ from hpm.training import loop
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="pendulum")
+    parser.add_argument("--episode-length", type=int, default=200, help="of the benchmark's random-action episodes")
+    parser.add_argument("--episodes", type=int, default=2,
+                        help="random-action episodes per training setting: HPM's step costs in proportion to "
+                             "the trajectories (it compares every trajectory prototype with every other)")
     parser.add_argument("--methods", nargs="+", default=["tmcl", "cadm", "ria", "hpm"])
     parser.add_argument("--transitions", type=int, default=40000, help="the data volume an epoch covers")
     parser.add_argument("--epochs", type=int, default=10)
@@ -37,18 +43,19 @@ def main() -> None:
     parser.add_argument("--hidden", type=int, default=200)
     parser.add_argument("--layers", type=int, default=4)
     parser.add_argument("--fit-epochs", type=int, default=1,
-                        help="timed epochs over the benchmark's 4,400 transitions (about 18 steps each)")
+                        help="timed epochs over the benchmark's data (4,400 transitions by default: 18 steps)")
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     paper = load_config(DEFAULT_CONFIG)
-    settings = pipeline.env_settings(paper, "pendulum", "train")
-    files = [collect_random_episodes("pendulum", "train", s, 2, 200, 0) for s in settings]
-    print(f"threads {args.threads}, model {args.layers} x {args.hidden}, batch {paper['training']['batch_size']}, "
-          f"{args.transitions} transitions per epoch, {args.iterations} x {args.epochs} epochs")
+    settings = pipeline.env_settings(paper, args.env, "train")
+    files = [collect_random_episodes(args.env, "train", s, args.episodes, args.episode_length, 0) for s in settings]
+    print(f"{args.env}, threads {args.threads}, model {args.layers} x {args.hidden}, "
+          f"batch {paper['training']['batch_size']}, {args.transitions} transitions per epoch, "
+          f"{args.iterations} x {args.epochs} epochs")
     print(f"{'method':>8} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8}")
     for method in args.methods:
-        config = pipeline.train_config(paper, "pendulum", method, 0,
+        config = pipeline.train_config(paper, args.env, method, 0,
                                        dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
         data = TransitionSet.from_episodes(files, config.history_length)
         world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)

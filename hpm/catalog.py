@@ -78,7 +78,7 @@ KINDS: dict[str, MethodKind] = {
         "tau": 0.6,
         "relation_weight": 1.0,
         "intervention_weight": 1.0,
-        "relation_samples": 64,         # z per step in the pairwise terms (the direct effect is M^2 x N rows)
+        "relation_samples": 64,         # z per step in the pairwise terms (direct effect: M x N rows, with gradients)
         "intervention_samples": 32,
     }),
     "cadm": MethodKind(options=_CADM),

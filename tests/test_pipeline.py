@@ -36,12 +36,12 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     assert listed == expected
     dry = snakemake(tmp_path, "-n", "all")
     assert f"collect          {len(expected)}" in dry.stdout
-    # 6 learned methods x 2 envs and 3 x 4 envs train and predict, plus hpm_k1 (pendulum) and
+    # 6 learned methods x 2 envs and 2 x 4 envs train and predict, plus hpm_k1 (pendulum) and
     # hpm_euclidean (pendulum, halfcheetah); true_dynamics plans in all 6 envs; all but vanilla
     # are clustered
-    assert "train            27" in dry.stdout and "prediction       27" in dry.stdout
-    assert "returns          33" in dry.stdout
-    assert "embeddings       21" in dry.stdout and "clustering       21" in dry.stdout
+    assert "train            23" in dry.stdout and "prediction       23" in dry.stdout
+    assert "returns          29" in dry.stdout
+    assert "embeddings       17" in dry.stdout and "clustering       17" in dry.stdout
     assert re.search(r"^report\s+1$", dry.stdout, re.MULTILINE)
     assert not (tmp_path / "results").exists()
 
@@ -60,7 +60,7 @@ def test_smoke_run_writes_valid_data(smoke_run):
 
 
 LEARNED = ("vanilla", "oracle", "cadm", "tmcl", "ria", "hpm")
-IN_TWO_ENVS = {"oracle", "cadm", "tmcl"}  # the smoke preset runs these in pendulum and halfcheetah only
+IN_TWO_ENVS = {"oracle", "cadm", "tmcl", "ria"}  # the smoke preset runs these in pendulum and halfcheetah only
 VARIANTS = {("pendulum", "hpm_k1"), ("pendulum", "hpm_euclidean"), ("halfcheetah", "hpm_euclidean")}
 
 

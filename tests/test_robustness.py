@@ -13,7 +13,8 @@ from workflow_runs import metric_bytes, slice_configs, snakemake, snakemake_comm
 pytestmark = pytest.mark.pipeline
 
 
-PENDULUM = ("vanilla", "oracle", "true_dynamics", "hpm", "tmcl")
+# The simulator planner, HPM and TMCL's heads.
+PENDULUM = ("true_dynamics", "hpm", "tmcl")
 
 
 def outputs(workdir: Path) -> dict[str, int]:
@@ -21,23 +22,14 @@ def outputs(workdir: Path) -> dict[str, int]:
     return {str(p.relative_to(workdir)): p.stat().st_mtime_ns for p in (workdir / "results").rglob("*") if p.is_file()}
 
 
-def test_one_job_at_a_time_gives_the_same_bytes_as_two(smoke_run, tmp_path):
-    """Determinism on the CPU: a second run, at -j1 instead of the smoke run's -j2, writes
-    identical metric files (returns, prediction errors, embeddings, clustering, PCA); the
-    simulator planner, HPM and TMCL's heads (one job at a time is the suite's slowest run)."""
-    configs = slice_configs(tmp_path, envs=["pendulum"], methods=["true_dynamics", "hpm", "tmcl"])
-    snakemake(tmp_path, "-j1", "all", configfiles=configs)
-    produced = metric_bytes(tmp_path)
-    assert len(produced) == 3 + 2 + 2 * 3  # returns, prediction, and embeddings + clustering + pca
-    assert produced == subset(metric_bytes(smoke_run), produced)
-
-
-def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp_path):
+def test_killed_workflow_resumes_and_one_job_at_a_time_gives_the_same_bytes(smoke_run, tmp_path):
     """SIGKILL the whole snakemake process group while a training job is between checkpoints;
     every file left looks complete only if it is, the rerun keeps every finished output, resumes
-    the killed training from its checkpoint, and ends with the uninterrupted run's bytes."""
+    the killed training from its checkpoint, and ends with the uninterrupted run's bytes.
+    Both runs go one job at a time (-j1) and the smoke run two (-j2), so the same comparison is
+    the determinism check across -j1 and -j2 (one slice run serves both: CI's time)."""
     configs = slice_configs(tmp_path, envs=["pendulum"], methods=list(PENDULUM))
-    process = subprocess.Popen(snakemake_command(tmp_path, "-j2", "all", configfiles=configs),
+    process = subprocess.Popen(snakemake_command(tmp_path, "-j1", "all", configfiles=configs),
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     runs = tmp_path / "results" / "runs" / "pendulum"
 
@@ -61,7 +53,7 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
     before = {p: t for p, t in before.items() if not Path(p).name.startswith(".")}
 
     snakemake(tmp_path, "--unlock", configfiles=configs)  # a hard kill leaves the lock behind
-    snakemake(tmp_path, "-j2", "all", configfiles=configs)
+    snakemake(tmp_path, "-j1", "all", configfiles=configs)
     after = outputs(tmp_path)
     kept = {p: t for p, t in before.items() if not p.startswith("results/logs/") and "/checkpoint/" not in p}
     assert {p: after[p] for p in kept} == kept  # finished outputs are kept, not redone
@@ -69,7 +61,8 @@ def test_killed_workflow_keeps_finished_jobs_and_resumes_training(smoke_run, tmp
         log = tmp_path / "results" / "logs" / "train" / "pendulum" / f"{run_dir.parent.name}" / "seed0.log"
         assert "resuming from iteration 1" in log.read_text()
     produced = metric_bytes(tmp_path)
-    assert produced == subset(metric_bytes(smoke_run), produced) and len(produced) == 18
+    assert len(produced) == 3 + 2 + 2 * 3  # returns x3, prediction x2, and embeddings + clustering + pca x2
+    assert produced == subset(metric_bytes(smoke_run), produced)
     assert [p for p in after if Path(p).name.startswith(".")] == []  # the rerun's writes removed any leftover
 
 

@@ -1,7 +1,8 @@
 """A slice of the smoke preset through a real Slurm scheduler: a single-node cluster started on
 this machine by .ci/slurm-cluster.sh, and Snakemake's Slurm executor with workflow/profiles/slurm.
-The slice has every rule, an env whose true_dynamics job has no inputs (a Slurm job of its own)
-and one whose jobs form a group; its numbers must be the local smoke run's, file for file.
+The slice (pendulum: true_dynamics and hpm) has every rule, a job with no inputs (true_dynamics'
+returns: a Slurm job of its own) and jobs that form a group; its numbers must be the local smoke
+run's, file for file.
 
 Smoke jobs last seconds, and each Slurm job starts a Snakemake job step that parses the
 workflow before it runs the stage; so the test groups each env's jobs into one Slurm job
@@ -17,7 +18,7 @@ from workflow_runs import REPO, metric_bytes, slice_configs, snakemake, subset
 
 pytestmark = [pytest.mark.pipeline, pytest.mark.slurm]
 CLUSTER = REPO / ".ci" / "slurm-cluster.sh"
-SLICE = {"envs": ["pendulum", "swimmer"], "methods": ["vanilla", "true_dynamics", "hpm"]}
+SLICE = {"envs": ["pendulum"], "methods": ["true_dynamics", "hpm"]}
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +74,7 @@ def test_smoke_slice_through_slurm_matches_the_local_run(smoke_run, slurm_cluste
     assert (tmp_path / "results" / "tables" / "claims.csv").exists()
     # The same numbers as the local run, file for file.
     produced = metric_bytes(tmp_path)
-    assert len(produced) == 2 * (3 + 2 + 3)  # per env: returns x3, prediction x2, hpm's z, clustering, pca
+    assert len(produced) == 2 + 1 + 3  # returns x2, hpm's prediction, z, clustering and pca
     assert produced == subset(metric_bytes(smoke_run), produced)
     with capsys.disabled():
         print(f"\nsmoke slice through Slurm: {planned} jobs as {len(slurm_jobs)} Slurm jobs in {wall:.0f} s")

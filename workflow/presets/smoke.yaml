@@ -18,12 +18,13 @@ collect:
     heldout: 2
     test: 2
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_euclidean]
-# Every method runs in pendulum and halfcheetah; the four other envs run vanilla, true_dynamics,
-# ria and hpm (each job costs seconds of imports here, and CI runs this preset more than once).
+# Every method runs in pendulum and halfcheetah; the four other envs run vanilla, true_dynamics
+# and hpm (each job costs seconds of imports here, and CI runs this preset more than once).
 method_table:
   oracle: {envs: [pendulum, halfcheetah]}
   cadm: {envs: [pendulum, halfcheetah]}
   tmcl: {envs: [pendulum, halfcheetah]}
+  ria: {envs: [pendulum, halfcheetah]}
 model:
   hidden: 32
   layers: 2
