@@ -121,6 +121,17 @@ def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data):
     assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
 
 
+def test_checkpoint_for_other_initial_data_is_refused(tmp_path, initial_data):
+    """The same train config on other data (collect's episodes per setting changed, say) must
+    not resume the old run's checkpoint."""
+    train(tiny_config(iterations=1), initial_data, tmp_path)
+    (tmp_path / "model.pt").unlink()
+    other = [collect_random_episodes("pendulum", "train", s, 2, 25, 1) for s in tiny_config().train_settings]
+    with pytest.raises(TrainingError, match="for other initial data"):
+        train(tiny_config(iterations=1), other, tmp_path)
+    assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
+
+
 def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
     world = train(tiny_config(iterations=1), initial_data, tmp_path)
     loaded, config = load_world(tmp_path / "model.pt")

@@ -9,6 +9,7 @@ so a run resumed from the checkpoint of iteration i continues exactly as it woul
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import time
 from collections.abc import Sequence
@@ -102,6 +103,17 @@ def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
     save_torch(state, path)
 
 
+def checkpoint_key(config: TrainConfig, initial_data: Sequence[Episodes]) -> str:
+    """What a checkpoint must match to be resumed: the config's fingerprint and a digest of the
+    initial data (a config change that only changes the data, e.g. collect's episodes per
+    setting, leaves the train config as it was)."""
+    digest = hashlib.sha256()
+    for episodes in initial_data:
+        for array in (episodes.observations, episodes.actions, episodes.rewards, episodes.next_observations):
+            digest.update(np.ascontiguousarray(array).tobytes())
+    return f"{config.fingerprint()}-{digest.hexdigest()[:16]}"
+
+
 def _episodes_to_state(episodes: Sequence[Episodes]) -> list[dict[str, Any]]:
     return [dataclasses.asdict(e) for e in episodes]
 
@@ -124,15 +136,16 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     collected: list[Episodes] = []
     log_rows: list[dict[str, Any]] = []
     start_iteration = 0
+    resume_key = checkpoint_key(config, initial_data)
     if checkpoint_path.exists():
         try:
             state = torch.load(checkpoint_path, map_location="cpu", weights_only=False)
         except Exception as error:  # a checkpoint is written atomically: unreadable means damaged
             raise TrainingError(f"checkpoint {checkpoint_path} is unreadable ({error}); "
                                 f"delete it to start this run afresh") from error
-        if state["fingerprint"] != config.fingerprint():
-            raise TrainingError(f"checkpoint {checkpoint_path} was written by another config "
-                                f"({state['fingerprint']} != {config.fingerprint()}); move it away to start afresh")
+        if state["fingerprint"] != resume_key:
+            raise TrainingError(f"checkpoint {checkpoint_path} was written by another config or for other initial "
+                                f"data ({state['fingerprint']} != {resume_key}); move it away to start afresh")
         world.load_state_dict(state["world"])
         optimizer.load_state_dict(state["optimizer"])
         collected = [Episodes(**e) for e in state["collected"]]
@@ -162,7 +175,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                          "planner_precision": precision_name(planner_dtype) if iteration > 0 else "",
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
-        _save_checkpoint(checkpoint_path, {"fingerprint": config.fingerprint(), "iteration": iteration,
+        _save_checkpoint(checkpoint_path, {"fingerprint": resume_key, "iteration": iteration,
                                            "world": cpu_state(world.state_dict()), "optimizer": optimizer.state_dict(),
                                            "collected": _episodes_to_state(collected), "log": log_rows})
     save_world(world, config, run_dir / artifacts.MODEL_FILE)
