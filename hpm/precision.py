@@ -76,14 +76,21 @@ def resolve_precision(name: str, device, flags: set[str] | None = None):
             f"the GPU {torch.cuda.get_device_name(device)} has no native bfloat16"
     else:
         problem = cpu_bfloat16_problem(cpu_flags() if flags is None else flags)
-        if problem is None and not (torch.backends.mkldnn.is_available()
-                                    and torch.ops.mkldnn._is_mkldnn_bf16_supported()):
+        if problem is None and not torch_has_bfloat16_path():
             problem = "this torch build reports no oneDNN bfloat16 path on this CPU"
     if problem is None:
         return torch.bfloat16
     if name == "auto":
         return torch.float32
     raise _refusal(problem)
+
+
+def torch_has_bfloat16_path() -> bool:
+    """Whether torch runs CPU bfloat16 matmuls through oneDNN here (it does from AVX-512 on,
+    emulated or native; an AVX2-only CPU gets PyTorch's generic kernels, which round differently)."""
+    import torch
+
+    return torch.backends.mkldnn.is_available() and torch.ops.mkldnn._is_mkldnn_bf16_supported()
 
 
 def precision_name(dtype) -> str:

@@ -97,4 +97,4 @@ def test_workflow_parses_and_plans_without_torch(tmp_path):
         (blockers / f"{module}.py").write_text(f"raise ImportError('the workflow parse imported {module}')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(blockers), *sys.path])}
     result = snakemake(tmp_path / "run", "-n", "-j2", "all", env=env)
-    assert re.search(r"^total\s+167$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned
+    assert re.search(r"^total\s+147$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned

@@ -31,7 +31,8 @@ def test_cpu_flags_are_read_from_cpuinfo(tmp_path):
     assert precision.cpu_flags(tmp_path / "missing") == set()
 
 
-def test_auto_and_bfloat16_follow_the_cpu_flags():
+def test_auto_and_bfloat16_follow_the_cpu_flags(monkeypatch):
+    monkeypatch.setattr(precision, "torch_has_bfloat16_path", lambda: True)  # as on the simulated CPUs
     assert precision.resolve_precision("float32", "cpu", flags=SAPPHIRE_RAPIDS) == torch.float32
     assert precision.resolve_precision("auto", "cpu", flags=SKYLAKE) == torch.float32
     assert precision.resolve_precision("auto", "cpu", flags=SAPPHIRE_RAPIDS) == torch.bfloat16
@@ -42,6 +43,11 @@ def test_auto_and_bfloat16_follow_the_cpu_flags():
         precision.resolve_precision("bfloat16", "cpu", flags=SKYLAKE)
     with pytest.raises(ValueError, match="'half' is not one of auto, float32, bfloat16"):
         precision.resolve_precision("half", "cpu")
+    # the flags without torch's oneDNN path (a torch build without it): auto is float32, bfloat16 refused
+    monkeypatch.setattr(precision, "torch_has_bfloat16_path", lambda: False)
+    assert precision.resolve_precision("auto", "cpu", flags=SAPPHIRE_RAPIDS) == torch.float32
+    with pytest.raises(ValueError, match="this torch build reports no oneDNN bfloat16 path on this CPU"):
+        precision.resolve_precision("bfloat16", "cpu", flags=SAPPHIRE_RAPIDS)
 
 
 def test_explicit_bfloat16_is_refused_before_any_job_on_a_cpu_without_it(tmp_path, monkeypatch):
@@ -91,6 +97,9 @@ def test_the_bfloat16_copy_is_made_once_and_leaves_the_model_float32(trained_pen
     torch.testing.assert_close(mean16, mean32, atol=0.05, rtol=0.05)
 
 
+@pytest.mark.skipif(not precision.torch_has_bfloat16_path(),
+                    reason="torch has no oneDNN bfloat16 path on this CPU (AVX2 only), so the planner never runs "
+                           "in bfloat16 here and PyTorch's generic bfloat16 kernels are not what it would use")
 def test_bfloat16_planning_chooses_float32s_elites(trained_pendulum_world):
     """One CEM evaluation with a trained model: the same 20 elites of 200 candidates (in
     either order), and the elites' returns within bfloat16's rounding."""
