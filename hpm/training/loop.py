@@ -99,10 +99,6 @@ def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet
     return {f"loss_{k}": float(np.mean(v)) for k, v in last.items()}
 
 
-def _save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    save_torch(state, path)
-
-
 def checkpoint_key(config: TrainConfig, initial_data: Sequence[Episodes]) -> str:
     """What a checkpoint must match to be resumed: the config's fingerprint and a digest of the
     initial data (a config change that only changes the data, e.g. collect's episodes per
@@ -175,9 +171,9 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                          "planner_precision": precision_name(planner_dtype) if iteration > 0 else "",
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
-        _save_checkpoint(checkpoint_path, {"fingerprint": resume_key, "iteration": iteration,
-                                           "world": cpu_state(world.state_dict()), "optimizer": optimizer.state_dict(),
-                                           "collected": _episodes_to_state(collected), "log": log_rows})
+        save_torch({"fingerprint": resume_key, "iteration": iteration, "world": cpu_state(world.state_dict()),
+                    "optimizer": optimizer.state_dict(), "collected": _episodes_to_state(collected), "log": log_rows},
+                   checkpoint_path)
     save_world(world, config, run_dir / artifacts.MODEL_FILE)
     with atomic_path(run_dir / artifacts.TRAINING_LOG_FILE) as tmp:
         pd.DataFrame(log_rows).to_csv(tmp, index=False)
