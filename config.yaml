@@ -41,12 +41,12 @@ methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, 
 method_table:
   vanilla: {kind: vanilla}              # no context
   oracle: {kind: oracle}                # z = log of the true scale factors
-  context: {kind: context, context_dim: 10}  # encoder trained by the prediction loss alone
+  context: {kind: context}              # encoder trained by the prediction loss alone
   true_dynamics: {kind: true_dynamics}  # plans in the true simulator (torch for pendulum, MuJoCo otherwise)
   cadm: {kind: cadm}                    # + backward model (docs/upstream.md)
   tmcl: {kind: tmcl}                    # 3 heads, winner-takes-all, no adaptation
   ria: {kind: ria}                      # relational intervention among z
-  hpm: {kind: hpm, top_k: 3}            # the paper's method, k = 3 (section 4.1)
+  hpm: {kind: hpm}                      # the paper's method, k = 3 (section 4.1; hpm.catalog)
   # Figure 5: sensitivity to k (pendulum) and the similarity measure (pendulum, halfcheetah)
   hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum]}
   hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum]}

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from hpm import pipeline
+from hpm import artifacts, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
@@ -39,16 +39,17 @@ def main() -> None:
     parser.add_argument("--hidden", type=int, default=128)
     parser.add_argument("--layers", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--results", default="results")
+    parser.add_argument("--results", default=artifacts.RESULTS)
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     options = {key: json.loads(value) for key, value in (o.split("=", 1) for o in args.option)}
-    data_dir = Path(args.results) / "data" / args.env
-    split_files = {split: [Episodes.load(p) for p in sorted((data_dir / split).glob("*.npz"))]
+    results = Path(args.results)
+    split_files = {split: [Episodes.load(p) for p in
+                           sorted(results.glob(artifacts.pattern(artifacts.DATA, env=args.env, split=split)))]
                    for split in ("train", "heldout", "test")}
     if not all(split_files.values()):
-        raise SystemExit(f"no collected data under {data_dir}: run the collect stage first")
+        raise SystemExit(f"no collected {args.env} data under {results}: run the collect stage first")
     train_files = split_files["train"]
     paper = load_config(DEFAULT_CONFIG)  # the rest as in the paper's protocol
     config = pipeline.train_config(paper, args.env, "vanilla", args.seed, method=args.kind, method_kind=args.kind,

@@ -30,7 +30,8 @@ PCA = f"{EVAL_DIR}/pca.csv"
 TABLES = f"{RESULTS}/tables"
 FIGURES = f"{RESULTS}/figures"
 REPORT_LOG = f"{RESULTS}/logs/report.log"
-REPORT_BENCHMARK = f"{RESULTS}/benchmarks/report.tsv"
+BENCHMARKS = f"{RESULTS}/benchmarks"  # Snakemake's benchmark files, per stage
+REPORT_BENCHMARK = f"{BENCHMARKS}/report.tsv"
 
 # The report's tables (results/tables/<name>.<format>), in the report's order, and the formats
 # each is written in; every table has a caption workflow/report/table_<name>.rst.
@@ -64,7 +65,7 @@ def job_log(stage: str, key: str) -> str:
 
 def benchmark(stage: str, key: str) -> str:
     """A job's Snakemake benchmark file: results/benchmarks/<stage>/<key>.tsv."""
-    return f"{RESULTS}/benchmarks/{stage}/{key}.tsv"
+    return f"{BENCHMARKS}/{stage}/{key}.tsv"
 
 
 def fill(template: str, **wildcards) -> str:

@@ -13,10 +13,21 @@ def config(repo):
     return load_config(repo / "config.yaml")
 
 
-@pytest.mark.parametrize("preset", ["smoke", "quick"])
+# Every preset with the overlays its header says it goes on (table3_grid and hpm_sensitivity on table3).
+PRESET_CHAINS = {"smoke": ["smoke"], "quick": ["quick"], "table3": ["table3"],
+                 "table3_grid": ["table3", "table3_grid"], "hpm_sensitivity": ["table3", "hpm_sensitivity"]}
+
+
+def test_every_preset_is_tested(repo):
+    assert sorted(PRESET_CHAINS) == sorted(p.stem for p in (repo / "workflow" / "presets").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("preset", PRESET_CHAINS)
 def test_presets_validate(repo, preset):
-    merged = load_config(repo / "config.yaml", repo / "workflow" / "presets" / f"{preset}.yaml")
+    merged = load_config(repo / "config.yaml", *(repo / "workflow" / "presets" / f"{name}.yaml"
+                                                 for name in PRESET_CHAINS[preset]))
     assert merged["episode_length"]["hopper"] > 0
+    assert set(merged["methods"]) <= set(merged["method_table"])
 
 
 def test_paper_protocol_in_defaults(config):

@@ -1,12 +1,15 @@
 """The report stage on small known result tables: numbers checkable by hand, reproducible
 intervals, the claims' verdicts, and figures that exist."""
 
+import re
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
 from workflow_runs import REPO
 
-from hpm import pipeline
+from hpm import artifacts, pipeline
 from hpm.cli import main
 from hpm.config import load_config
 from hpm.report import figures, tables
@@ -125,6 +128,25 @@ def test_float_noise_is_shown_as_zero(tmp_path):
     assert "6.737e-16" in (tmp_path / "clustering.csv").read_text()
 
 
+@pytest.mark.parametrize("masses, legend", [([0.8, 1.2], True), ([0.75 + 0.05 * i for i in range(11)], False)])
+def test_pca_figure_keys_few_settings_in_a_legend_and_a_grid_in_a_colour_bar(tmp_path, monkeypatch, masses, legend):
+    """2 x 2 settings get a legend; the grid's 11 x 11 a colour bar from the first to the last setting."""
+    settings = [f"mass{m:g}_damping{d:g}" for m in masses for d in masses]
+    pca = pd.DataFrame([{"env": "halfcheetah", "method": method, "seed": 0, "split": split, "setting": s,
+                         "trajectory": i, "timestep": 0, "pc1": float(i), "pc2": 0.0}
+                        for method in figures.PCA_METHODS for split in ("train", "test")
+                        for i, s in enumerate(settings)])
+    drawn = []
+    monkeypatch.setattr(figures, "save", lambda fig, stem: drawn.append(fig) or [])
+    figures.pca_figure(pca, "halfcheetah", tmp_path / "pca_halfcheetah")
+    last_panel = drawn[0].axes[len(figures.PCA_METHODS) - 1]
+    assert (last_panel.get_legend() is not None) == legend
+    if not legend:
+        bar = last_panel.child_axes[0]
+        labels = [t.get_text() for t in bar.get_yticklabels()]
+        assert labels == [settings[0], settings[-1]] == ["mass0.75_damping0.75", "mass1.25_damping1.25"]
+
+
 def test_a_pca_figure_of_an_env_without_embeddings_is_refused(tmp_path):
     pca = pd.DataFrame([{"env": "pendulum", "method": "hpm", "seed": 0, "split": "train", "setting": "mass1",
                          "trajectory": 0, "timestep": 0, "pc1": 0.0, "pc2": 0.0}])
@@ -222,3 +244,11 @@ def test_returns_figure_keeps_the_learned_methods_readable(true_dynamics_mean, c
     else:  # comparable: matplotlib's own limits, nothing written
         assert ax.get_ylim()[1] > true_dynamics_mean and not texts
     plt.close(fig)
+
+
+def test_the_report_landing_page_reads_the_tables_the_report_writes():
+    """workflow.rst cannot import hpm.artifacts: its table paths are checked against it here."""
+    page = (REPO / "workflow" / "report" / "workflow.rst").read_text()
+    files = re.findall(r":file: (\S+)", page)
+    assert files == [f"{artifacts.TABLES}/claims.csv", f"{artifacts.TABLES}/paper_vs_measured.csv"]
+    assert all(Path(f).stem in artifacts.REPORT_TABLES for f in files)

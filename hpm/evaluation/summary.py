@@ -54,12 +54,12 @@ def _benchmark_seconds(path: Path) -> float:
 
 def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Per stage: jobs, total and mean wall seconds, from Snakemake's benchmark files of an env."""
-    rows = []
+    rows, benchmarks_dir = [], Path(results_dir, artifacts.pattern(artifacts.BENCHMARKS))
     for path in sorted(Path(results_dir).glob(artifacts.pattern(artifacts.benchmark("*", f"{env}/**/*")))):
-        stage = path.relative_to(Path(results_dir, "benchmarks")).parts[0]
+        stage = path.relative_to(benchmarks_dir).parts[0]
         rows.append({"stage": stage, "seconds": _benchmark_seconds(path)})
     if not rows:
-        raise FileNotFoundError(f"no benchmark files for {env!r} under {results_dir}/benchmarks")
+        raise FileNotFoundError(f"no benchmark files for {env!r} under {benchmarks_dir}")
     table = pd.DataFrame(rows).groupby("stage")["seconds"].agg(jobs="count", total_s="sum", mean_s="mean")
     return table.reset_index()
 
@@ -67,9 +67,10 @@ def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
 def method_times(results_dir: str | Path, env: str, stage: str = "train") -> pd.DataFrame:
     """Per method: jobs, mean and max wall seconds of one stage (default: training), from the
     benchmark files results/benchmarks/{stage}/{env}/{method}/seed{seed}.tsv."""
+    benchmarks_dir = Path(results_dir, artifacts.pattern(artifacts.BENCHMARKS))
     rows = [{"method": path.parent.name, "seconds": _benchmark_seconds(path)}
             for path in sorted(Path(results_dir).glob(artifacts.pattern(artifacts.benchmark(stage, artifacts.RUN_KEY),
                                                                           env=env)))]
     if not rows:
-        raise FileNotFoundError(f"no {stage} benchmark files for {env!r} under {results_dir}/benchmarks")
+        raise FileNotFoundError(f"no {stage} benchmark files for {env!r} under {benchmarks_dir}")
     return pd.DataFrame(rows).groupby("method")["seconds"].agg(seeds="count", mean_s="mean", max_s="max").reset_index()

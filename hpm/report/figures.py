@@ -22,6 +22,8 @@ from hpm.report import paper  # noqa: E402
 METHOD_ORDER = ["random", "vanilla", "oracle", "true_dynamics", "context", "tmcl", "cadm", "ria", "hpm"]
 PCA_METHODS = paper.TABLE3_METHODS  # the paper's Figure 3 shows Table 3's methods, in its order
 PCA_TITLES = {"tmcl": "TMCL", "cadm": "CaDM", "ria": "RIA", "hpm": "HPM"}
+# Above this many settings in a row (the grid's 121 and 64) a colour bar replaces the legend.
+PCA_LEGEND_SETTINGS = 20
 
 
 def ordered(methods) -> list[str]:
@@ -42,10 +44,9 @@ def save(fig, stem: Path) -> list[Path]:
     return written
 
 
-def _factor(setting: str) -> float:
-    """The first scale factor in a setting id (mass1.5_length1.5 -> 1.5), for colour order."""
-    match = re.search(r"[a-z]+([0-9.]+)", setting)
-    return float(match.group(1)) if match else 0.0
+def _factors(setting: str) -> tuple[float, ...]:
+    """The scale factors in a setting id (mass1.5_damping0.8 -> (1.5, 0.8)), for colour order."""
+    return tuple(float(value) for value in re.findall(r"[a-z]+([0-9.]+)", setting))
 
 
 def _empty(ax, text):
@@ -72,7 +73,7 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
             if points.empty:
                 _empty(ax, "not run")
             else:
-                settings = sorted(points["setting"].unique(), key=_factor)
+                settings = sorted(points["setting"].unique(), key=_factors)
                 colours = plt.cm.viridis(np.linspace(0, 1, len(settings)))
                 for setting, colour in zip(settings, colours, strict=True):
                     sel = points[points["setting"] == setting]
@@ -82,8 +83,16 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
             ax.tick_params(labelsize=6)
     for row in range(len(splits)):  # one legend per row, right of the last panel that has points
         drawn = [ax for ax in axes[row] if ax.collections]
-        if drawn:
+        if not drawn:
+            continue
+        handles, names = drawn[-1].get_legend_handles_labels()
+        if len(names) <= PCA_LEGEND_SETTINGS:
             drawn[-1].legend(fontsize=5, markerscale=2, loc="center left", bbox_to_anchor=(1.0, 0.5))
+        else:
+            scale = matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(0, len(names) - 1), plt.cm.viridis)
+            bar = fig.colorbar(scale, cax=drawn[-1].inset_axes([1.04, 0.0, 0.04, 1.0]), ticks=[0, len(names) - 1])
+            bar.ax.set_yticklabels([names[0], names[-1]], fontsize=5)
+            bar.set_label(f"{len(names)} settings, in order of their factors", fontsize=6)
     fig.suptitle(f"{env}: PCA of the learned z, coloured by setting")
     return save(fig, stem)
 

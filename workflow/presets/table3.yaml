@@ -6,7 +6,7 @@
 # and RIA's steps cost the most, HPM's in proportion to the trajectories). Clustering needs a
 # model of the dynamics, not planning quality, so the planner is small and the returns are
 # only a check.
-#   snakemake -j2 all --configfile workflow/presets/table3.yaml
+#   snakemake -j2 all --directory runs/table3 --configfile workflow/presets/table3.yaml
 envs: [pendulum, swimmer, halfcheetah, slim_humanoid]
 seeds: [0, 1, 2]
 episode_length:

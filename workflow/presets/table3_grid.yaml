@@ -2,8 +2,8 @@
 # factors combined independently (121 training, 64 test settings; docs/upstream.md,
 # "Environments"), beside the table3 preset's `together` (11 + 8). The same data volume per
 # run (121 x 1 random episodes of 50 steps against table3's 11 x 10) and the same fit:
-#   snakemake -j2 all --configfile workflow/presets/table3.yaml workflow/presets/table3_grid.yaml
-# (in a directory of its own: its settings are not table3's).
+#   snakemake -j2 all --directory runs/table3_grid \
+#     --configfile workflow/presets/table3.yaml workflow/presets/table3_grid.yaml
 envs: [halfcheetah]
 settings:
   combine: grid
