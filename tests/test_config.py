@@ -13,9 +13,10 @@ def config(repo):
     return load_config(repo / "config.yaml")
 
 
-# Every preset with the overlays its header says it goes on (table3_grid and hpm_sensitivity on table3).
+# Every preset with the overlays its header says it goes on (table3_grid, hpm_sensitivity, table3_long_fit on table3).
 PRESET_CHAINS = {"smoke": ["smoke"], "quick": ["quick"], "table3": ["table3"],
-                 "table3_grid": ["table3", "table3_grid"], "hpm_sensitivity": ["table3", "hpm_sensitivity"]}
+                 "table3_grid": ["table3", "table3_grid"], "hpm_sensitivity": ["table3", "hpm_sensitivity"],
+                 "table3_long_fit": ["table3", "table3_long_fit"]}
 
 
 def test_every_preset_is_tested(repo):
