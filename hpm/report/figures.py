@@ -85,7 +85,7 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
         drawn = [ax for ax in axes[row] if ax.collections]
         if not drawn:
             continue
-        handles, names = drawn[-1].get_legend_handles_labels()
+        _, names = drawn[-1].get_legend_handles_labels()
         if len(names) <= PCA_LEGEND_SETTINGS:
             drawn[-1].legend(fontsize=5, markerscale=2, loc="center left", bbox_to_anchor=(1.0, 0.5))
         else:

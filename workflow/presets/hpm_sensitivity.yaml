@@ -1,6 +1,6 @@
 # HPM's knobs at the table3 preset's pendulum budget: the similarity's temperature beta, the
 # weight of the relational terms and the number of z per step in them, one at a time
-# (docs/results.md, "What was tried"). Only the clustering scores are wanted:
+# (docs/results.md, "What was tried for HPM"). Only the clustering scores are wanted:
 #   snakemake -j2 --directory runs/hpm_sensitivity \
 #     --configfile workflow/presets/table3.yaml workflow/presets/hpm_sensitivity.yaml \
 #     -- $(for m in hpm_beta03 hpm_beta12 hpm_relation3 hpm_samples256; do
