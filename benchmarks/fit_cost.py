@@ -2,7 +2,8 @@
 costs at a data volume: the figures a preset's budget is sized from.
 
     python benchmarks/fit_cost.py --methods tmcl cadm ria hpm --transitions 40000 \
-        --epochs 10 --iterations 2 [--hidden 200 --layers 4] [--threads 1] [--fit-epochs 1]
+        --epochs 10 --iterations 2 [--hidden 200 --layers 4] [--threads 1] [--fit-epochs 1] \
+        [--similarity-refresh 10]
 
 Fits on random-action data of `--env` (11 training settings, `--episodes` each) as the train
 stage does (the paper's config.yaml with the model size given), times `--fit-epochs` epochs
@@ -45,9 +46,16 @@ def main() -> None:
     parser.add_argument("--fit-epochs", type=int, default=1,
                         help="timed epochs over the benchmark's data (4,400 transitions by default: 18 steps)")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--similarity-refresh", type=int, default=None,
+                        help="also time hpm with this similarity_refresh (as the method hpm_refresh<N>)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     paper = load_config(DEFAULT_CONFIG)
+    if args.similarity_refresh is not None:
+        refreshed = f"hpm_refresh{args.similarity_refresh}"
+        paper["method_table"][refreshed] = {**paper["method_table"]["hpm"],
+                                            "similarity_refresh": args.similarity_refresh}
+        args.methods.append(refreshed)
     settings = pipeline.env_settings(paper, args.env, "train")
     files = [collect_random_episodes(args.env, "train", s, args.episodes, args.episode_length, 0) for s in settings]
     print(f"{args.env}, threads {args.threads}, model {args.layers} x {args.hidden}, "

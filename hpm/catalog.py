@@ -71,6 +71,7 @@ KINDS: dict[str, MethodKind] = {
         "prototype_prediction_weight": 1.0,  # Eq. 4 with the prototypes as z
         "relation_samples": 128,        # z per step in the relational terms
         "intervention_samples": 32,     # (s, a) pairs the direct effect averages over
+        "similarity_refresh": 1,        # steps between recomputations of the prototypes' similarities
     }),
     "ria": MethodKind(options={
         **_CADM,
@@ -110,6 +111,8 @@ OPTION_TYPES: dict[str, dict[str, Any]] = {
     "relation_samples": {"description": "z per step in the pairwise terms", "type": "integer", "minimum": 2},
     "intervention_samples": {"description": "(s, a) pairs the direct effect averages over",
                              "$ref": "#/$defs/positive_int"},
+    "similarity_refresh": {"description": "hpm: steps between recomputations of the prototypes' similarity weights",
+                           "$ref": "#/$defs/positive_int"},
     "heads": {"description": "tmcl: prediction heads", "type": "integer", "minimum": 2},
     "warmup_iterations": {"description": "tmcl: iterations that train every head", "type": "integer", "minimum": 0},
 }

@@ -151,9 +151,13 @@ def _model_and_planner(config: Mapping) -> dict[str, Any]:
 
 def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:
     entry = method_entry(config, method)
+    kind = entry.pop("kind")
     training = dict(config["training"])
     return {
-        "env": env, "method": method, "method_kind": entry.pop("kind"), "method_options": entry,
+        # every option resolved, so that a model's fingerprint changes with a catalog default and
+        # not with whether config.yaml writes a default out
+        "env": env, "method": method, "method_kind": kind,
+        "method_options": {**catalog.method_kind(kind).options, **entry},
         "seed": int(seed), "base_seed": int(config["base_seed"]),
         "episode_length": int(config["episode_length"][env]),
         "train_settings": env_settings(config, env, "train"),

@@ -207,6 +207,63 @@ def test_hpm_environment_prototypes_come_from_every_trajectory_so_far():
     assert float(grad[3:].sum()) == 0
 
 
+def count_distance_calls(method):
+    calls = []
+    measure = method.prototype_distance
+
+    def counted(*args):
+        calls.append(len(args[1]))
+        return measure(*args)
+
+    method.prototype_distance = counted
+    return calls
+
+
+def test_hpm_similarity_refresh_gives_the_per_step_losses_at_a_fresh_step_and_reuses_them_between():
+    every_step, refreshed = world("hpm", top_k=2, relation_samples=12), world("hpm", top_k=2, relation_samples=12,
+                                                                              similarity_refresh=3)
+    batch = random_batch()
+    exact = every_step.method.loss(every_step.dynamics, batch)
+    calls = count_distance_calls(refreshed.method)
+    fresh = refreshed.method.loss(refreshed.dynamics, batch)
+    for name in exact:  # at a refresh the cached weights are the per-step ones
+        assert torch.allclose(fresh[name], exact[name], rtol=1e-5, atol=1e-7), name
+    assert calls == [6, 6]  # the pool's 6 trajectory prototypes, then their 6 environment prototypes
+    for _ in range(2):
+        refreshed.method.loss(refreshed.dynamics, random_batch(seed=1))
+    assert calls == [6, 6]  # steps 2 and 3 reuse them
+    refreshed.method.loss(refreshed.dynamics, batch)
+    assert calls == [6, 6, 6, 6]  # step 4 recomputes
+    data = TransitionSet.from_episodes([collect_random_episodes("pendulum", "train", {"mass": 1.0, "length": 1.0},
+                                                                6, 12, 0)], K)
+    refreshed.method.prepare_fit(1, data)  # a new fit starts afresh
+    refreshed.method.loss(refreshed.dynamics, batch)
+    assert len(calls) == 6
+
+
+def test_hpm_similarity_refresh_between_steps_keeps_the_stale_weights():
+    def sharp_world(**options):  # a relational head far from 0 logits, where every target gives BCE ln 2
+        w = world("hpm", top_k=2, relation_samples=12, **options)
+        with torch.no_grad():
+            for p in w.method.relation_head.parameters():
+                p.mul_(20.0)
+        return w
+
+    def swap_prototypes(w):  # 0 takes 3's place: the pairs that are similar change
+        with torch.no_grad():
+            w.method.trajectory_prototypes.copy_(w.method.trajectory_prototypes[[3, 1, 2, 0, 4, 5]])
+
+    batch = random_batch()
+    refreshed, exact = sharp_world(similarity_refresh=5), sharp_world()
+    refreshed.method.loss(refreshed.dynamics, batch)
+    swap_prototypes(refreshed)
+    swap_prototypes(exact)
+    stale, moved = refreshed.method.loss(refreshed.dynamics, batch), exact.method.loss(exact.dynamics, batch)
+    # the prediction terms follow the moved prototypes at once, the similarity targets wait
+    assert torch.allclose(stale["prototype_prediction"], moved["prototype_prediction"])
+    assert not torch.allclose(stale["relation_trajectory"], moved["relation_trajectory"], rtol=1e-3)
+
+
 def test_cadm_backward_model_is_trained_with_the_encoder():
     w = world("cadm")
     losses = w.method.loss(w.dynamics, random_batch())

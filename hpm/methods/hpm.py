@@ -51,9 +51,26 @@ class HPM(EncoderMethod):
         # Environment prototypes are built among the prototypes of every trajectory so far:
         # a minibatch holds too few trajectories per environment for its top-k alone.
         self.seen_trajectories = data.num_trajectories
+        self.similarity_cache = None  # a fit starts from fresh weights, so a resumed run repeats it
         if self.seen_trajectories > len(self.trajectory_prototypes):
             raise ValueError(f"{self.seen_trajectories} trajectories but prototypes for "
                              f"{len(self.trajectory_prototypes)} (the run's planned total)")
+
+    def cached_similarity(self, dynamics, pool: torch.Tensor, batch: Batch, refresh: int):
+        """The pool's similarity weights (P, P) and the distances among the pool's environment
+        prototypes (P, P), recomputed every `refresh` steps and at each fit. Both are targets,
+        and with hundreds of trajectories their direct effects (P x intervention_samples rows
+        per member) cost several times the step itself, while the prototypes move little in a
+        few steps (docs/performance.md, "HPM's similarity refresh")."""
+        cache = getattr(self, "similarity_cache", None)
+        if cache is None or cache["age"] >= refresh or cache["size"] != len(pool):
+            pool_weights = similarity(self.prototype_distance(dynamics, pool, batch), self.options["beta"])
+            env_all = environment_prototypes(pool, pool_weights, int(self.options["top_k"]))
+            cache = {"age": 0, "size": len(pool), "weights": pool_weights,
+                     "env_distance": self.prototype_distance(dynamics, env_all, batch)}
+            self.similarity_cache = cache
+        cache["age"] += 1
+        return cache["weights"], cache["env_distance"]
 
     def prototype_distance(self, dynamics, prototypes: torch.Tensor, batch: Batch) -> torch.Tensor:
         if self.options["similarity"] == "euclidean":
@@ -74,13 +91,21 @@ class HPM(EncoderMethod):
         queries, labels = relation_subset(z, batch.trajectory, self.options["relation_samples"])
         present, own = torch.unique(labels, return_inverse=True)  # own[i]: z_i's prototype among `present`
         pool = self.trajectory_prototypes[:seen]
+        refresh = int(self.options["similarity_refresh"])
         with torch.no_grad():  # the weights and the top-k choice are targets, not trained through
-            pool_weights = similarity(self.prototype_distance(dynamics, pool, batch), self.options["beta"])
+            if refresh == 1:
+                pool_weights = similarity(self.prototype_distance(dynamics, pool, batch), self.options["beta"])
+            else:
+                pool_weights, env_distance = self.cached_similarity(dynamics, pool, batch, refresh)
         prototypes = pool[present]  # (P, d)
         weights = pool_weights[present][:, present]
         env_prototypes = environment_prototypes(pool, pool_weights, int(self.options["top_k"]))[present]
         with torch.no_grad():
-            env_weights = similarity(self.prototype_distance(dynamics, env_prototypes, batch), self.options["beta"])
+            if refresh == 1:
+                env_distance_present = self.prototype_distance(dynamics, env_prototypes, batch)
+            else:
+                env_distance_present = env_distance[present][:, present]
+            env_weights = similarity(env_distance_present, self.options["beta"])
 
         positive = own[:, None] == torch.arange(len(present), device=own.device)[None]  # (M, P)
         to_trajectory = relational_loss(self.relation_head(queries, prototypes), positive, weights[own])
