@@ -15,12 +15,12 @@ model:
   layers: 3
 training:
   iterations: 3         # iteration 0 on the random data, then 3 MPC episodes before each of the other two
-  epochs: 4             # per iteration: 12 passes over about 40,000 transitions in all
+  epochs: 3             # per iteration: 9 passes over about 40,000 transitions in all
   episodes_per_iteration: 3
-planner:
+planner:               # a small population and 3 x 3 epochs keep the run under 2 hours
   horizon: 15
-  population: 100
-  elites: 20
+  population: 60
+  elites: 12
   iterations: 3
   particles: 5
 evaluation:
@@ -30,15 +30,15 @@ evaluation:
 # The paper's four methods, the references, and all of Figure 5's ablations: k = 1..5 on
 # pendulum, the Euclidean similarity on pendulum and halfcheetah (config.yaml's method table).
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, hpm_k4, hpm_k5, hpm_euclidean]
-# HPM recomputes its prototypes' similarity weights every 10 steps rather than every step: with
+# HPM recomputes its prototypes' similarity weights every 20 steps rather than every step: with
 # 204 trajectories they cost several times the step (docs/performance.md, "HPM's similarity refresh").
 method_table:
-  hpm: {kind: hpm, similarity_refresh: 10}
-  hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum], similarity_refresh: 10}
-  hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum], similarity_refresh: 10}
-  hpm_k4: {kind: hpm, top_k: 4, envs: [pendulum], similarity_refresh: 10}
-  hpm_k5: {kind: hpm, top_k: 5, envs: [pendulum], similarity_refresh: 10}
-  hpm_euclidean: {kind: hpm, similarity: euclidean, envs: [pendulum, halfcheetah], similarity_refresh: 10}
+  hpm: {kind: hpm, similarity_refresh: 20}
+  hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum], similarity_refresh: 20}
+  hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum], similarity_refresh: 20}
+  hpm_k4: {kind: hpm, top_k: 4, envs: [pendulum], similarity_refresh: 20}
+  hpm_k5: {kind: hpm, top_k: 5, envs: [pendulum], similarity_refresh: 20}
+  hpm_euclidean: {kind: hpm, similarity: euclidean, envs: [pendulum, halfcheetah], similarity_refresh: 20}
 threads:                # two one-thread jobs at a time keep both cores busier than one two-thread job
   train: 1
   returns: 1
