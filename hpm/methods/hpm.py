@@ -46,6 +46,7 @@ class HPM(EncoderMethod):
         # Small random prototypes: distinct from the start, on the scale of a fresh encoder's z.
         self.trajectory_prototypes = nn.Parameter(0.1 * torch.randn(dims.num_trajectories, self.context_dim))
         self.relation_head = RelationHead(self.context_dim, self.options["relation_hidden"])
+        self.similarity_cache = None  # similarity_refresh > 1: the last targets and their age in steps
 
     def prepare_fit(self, iteration, data):
         # Environment prototypes are built among the prototypes of every trajectory so far:
@@ -62,11 +63,11 @@ class HPM(EncoderMethod):
         and with hundreds of trajectories their direct effects (P x intervention_samples rows
         per member) cost several times the step itself, while the prototypes move little in a
         few steps (docs/performance.md, "HPM's similarity refresh")."""
-        cache = getattr(self, "similarity_cache", None)
-        if cache is None or cache["age"] >= refresh or cache["size"] != len(pool):
+        cache = self.similarity_cache  # reset by prepare_fit, the only place the pool grows
+        if cache is None or cache["age"] >= refresh:
             pool_weights = similarity(self.prototype_distance(dynamics, pool, batch), self.options["beta"])
             env_all = environment_prototypes(pool, pool_weights, int(self.options["top_k"]))
-            cache = {"age": 0, "size": len(pool), "weights": pool_weights,
+            cache = {"age": 0, "weights": pool_weights,
                      "env_distance": self.prototype_distance(dynamics, env_all, batch)}
             self.similarity_cache = cache
         cache["age"] += 1
