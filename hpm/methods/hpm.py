@@ -46,6 +46,7 @@ class HPM(EncoderMethod):
         # Small random prototypes: distinct from the start, on the scale of a fresh encoder's z.
         self.trajectory_prototypes = nn.Parameter(0.1 * torch.randn(dims.num_trajectories, self.context_dim))
         self.relation_head = RelationHead(self.context_dim, self.options["relation_hidden"])
+        self.seen_trajectories = None  # set by prepare_fit; until then every prototype is in use
         self.similarity_cache = None  # similarity_refresh > 1: the last targets and their age in steps
 
     def prepare_fit(self, iteration, data):
@@ -80,7 +81,7 @@ class HPM(EncoderMethod):
         return direct_effect_distance(dynamics, obs, actions, prototypes)
 
     def loss(self, dynamics, batch: Batch) -> dict[str, torch.Tensor]:
-        seen = getattr(self, "seen_trajectories", None) or len(self.trajectory_prototypes)
+        seen = self.seen_trajectories or len(self.trajectory_prototypes)
         if int(batch.trajectory.max()) >= seen:
             raise ValueError(f"trajectory {int(batch.trajectory.max())} has no prototype ({seen} in use)")
         z = self.context(batch.histories, batch.log_factors)  # (E, S, d)
