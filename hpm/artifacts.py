@@ -34,15 +34,16 @@ BENCHMARKS = f"{RESULTS}/benchmarks"  # Snakemake's benchmark files, per stage
 REPORT_BENCHMARK = f"{BENCHMARKS}/report.tsv"
 
 # The report's tables (results/tables/<name>.<format>), in the report's order, and the formats
-# each is written in; every table has a caption workflow/report/table_<name>.rst.
+# each is written in (shown.csv: the .md's rounded cells, which the HTML report's landing page
+# embeds); every table has a caption workflow/report/table_<name>.rst.
 REPORT_TABLES: dict[str, tuple[str, ...]] = {
     "clustering": ("csv", "md", "tex"),
     "returns": ("csv", "md", "tex"),
-    "paper_vs_measured": ("csv", "md", "tex"),
+    "paper_vs_measured": ("csv", "md", "shown.csv", "tex"),
     "table3": ("csv", "md", "tex"),
     "returns_by_setting": ("csv", "md"),
     "prediction": ("csv", "md"),
-    "claims": ("csv", "md"),
+    "claims": ("csv", "md", "shown.csv"),
 }
 # The report's figures other than the PCA figure of each env (results/figures/<name>.{png,pdf}).
 REPORT_FIGURES = ("returns", "ablations", "prediction", "learning_curves")

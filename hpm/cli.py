@@ -131,22 +131,18 @@ def _report(args: argparse.Namespace) -> None:
     prediction, scores = tables.load_csvs(args.prediction), tables.load_csvs(args.clustering)
     ablations = json.loads(args.ablations)
     returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, ablations, args.tables)
-    figures.write_all_figures(returns_summary, prediction_summary, tables.load_csvs(args.pca),
+    figures.write_all_figures(tables.test_returns(returns_summary), prediction_summary, tables.load_csvs(args.pca),
                               figures.read_logs(args.logs), args.envs, ablations, args.figures)
     print(f"wrote tables to {args.tables} and figures to {args.figures}")
 
 
 def _summary(args: argparse.Namespace) -> None:
-    from hpm.evaluation.summary import gap_closed, load_results, method_times, stage_times
-    from hpm.report.tables import returns_table
+    from hpm.evaluation.summary import load_results, method_times, stage_times
+    from hpm.report.tables import returns_markdown, returns_table
 
-    summary = returns_table(load_results(args.results, args.env))  # the report's table, test split
-    print(summary.to_markdown(index=False, floatfmt=".1f"))
-    methods = set(summary["method"])
-    if {"random", "true_dynamics"} <= methods:
-        for method in sorted(methods - {"random", "true_dynamics"}):
-            print(f"{method}: closes {gap_closed(summary, args.env, method):.0%} "
-                  f"of the gap from random to true_dynamics")
+    # the report's table: gap_closed is the share of the gap from random actions to true_dynamics
+    print(returns_markdown(returns_table(load_results(args.results, args.env))).to_markdown(index=False,
+                                                                                            floatfmt=".1f"))
     print()
     print(stage_times(args.results, args.env).to_markdown(index=False, floatfmt=".1f"))
     print()
@@ -223,7 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, what in (("returns", "returns.csv"), ("prediction", "prediction.csv"), ("clustering", "clustering.csv"),
                        ("pca", "pca.csv"), ("logs", "training log.csv")):
         report.add_argument(f"--{name}", nargs="+", required=True, help=f"every run's {what}")
-    report.add_argument("--random-data", nargs="*", default=[], help="test-split data: random-action returns")
+    report.add_argument("--random-data", nargs="*", default=[],
+                        help="held-out and test data: the returns of random actions in the training and test settings")
     report.add_argument("--envs", nargs="*", default=[], help="envs that get a PCA figure (each needs embeddings)")
     report.add_argument("--ablations", default='{"top_k": {}, "similarity": {}}',
                         help="Figure 5's variants as JSON, option -> value -> method (hpm.pipeline.ablation_variants)")

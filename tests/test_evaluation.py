@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hpm.evaluation.summary import gap_closed, random_action_returns
+from hpm.evaluation.summary import random_action_returns
 from hpm.interaction import collect_random_episodes
 from hpm.report.tables import returns_table
 
@@ -19,20 +19,22 @@ def test_summary_means_spread_and_gap():
         rows("random", 0, [-1000, -1200])
         + rows("true_dynamics", 0, [-200, -200]) + rows("true_dynamics", 1, [-200, -200])
         + rows("oracle", 0, [-400, -600]) + rows("oracle", 1, [-300, -300])   # seed means -500, -300
-        + rows("oracle", 0, [0, 0], split="train")                            # ignored: not test
+        + rows("oracle", 0, [0, 0], split="train")                            # a row of its own
     )
-    summary = returns_table(table).set_index("method")  # the report's table, which hpm summary prints
+    summary = returns_table(table).set_index(["split", "method"]).loc["test"]  # the report's, which hpm summary prints
     assert summary.loc["oracle", "mean"] == -400
     assert -500 <= summary.loc["oracle", "ci_low"] < -400 < summary.loc["oracle", "ci_high"] <= -300  # seed means
     assert summary.loc["oracle", "seeds"] == 2
-    # random -1100, true -200: oracle closes (-400 + 1100) / 900 of the gap
-    assert gap_closed(returns_table(table), "pendulum", "oracle") == pytest.approx(700 / 900)
+    # random -1100, true -200 (the IQM of two settings is their mean): oracle closes (-400 + 1100) / 900
+    assert summary.loc["oracle", "gap_closed"] == pytest.approx(700 / 900)
 
 
 def test_random_action_returns_sum_each_episode():
     data = collect_random_episodes("pendulum", "test", {"mass": 1.5, "length": 1.5}, 2, 30, 0)
     table = random_action_returns([data])
-    assert list(table["episode"]) == [0, 1] and set(table["method"]) == {"random"}
+    assert list(table["episode"]) == [0, 1] and set(table["method"]) == {"random"} and set(table["split"]) == {"test"}
+    heldout = collect_random_episodes("pendulum", "heldout", {"mass": 1.0, "length": 1.0}, 1, 30, 0)
+    assert set(random_action_returns([heldout])["split"]) == {"train"}  # the returns' name of the training settings
     np.testing.assert_allclose(table["return"], [data.rewards[:30].sum(), data.rewards[30:].sum()])
 
 

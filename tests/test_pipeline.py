@@ -141,7 +141,10 @@ def test_smoke_run_reports_every_table_and_figure(smoke_run):
         for suffix in (".png", ".pdf"):
             assert (smoke_run / "results" / "figures" / f"{name}{suffix}").stat().st_size > 1000
     claims = pd.read_csv(smoke_run / "results/tables/claims.csv")
-    assert set(claims["verdict"]) <= {"holds", "does not hold", "inconclusive", "not run"} and len(claims) == 4
+    assert set(claims["verdict"]) <= {"inconclusive", "not run"} and len(claims) == 4  # one seed: never a verdict
+    for name in ("claims", "paper_vs_measured"):  # what the landing page embeds: rounded as in the .md copies
+        shown = (smoke_run / "results/tables" / f"{name}.shown.csv").read_text()
+        assert not re.search(r"\d\.\d{5,}|e-\d\d", shown), name
     snakemake(smoke_run, "--report", "results/report.html")
     html = (smoke_run / "results" / "report.html").read_text(errors="replace")
     assert len(html) > 100_000 and "pca_pendulum.png" in html and "claims.csv" in html

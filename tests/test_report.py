@@ -36,9 +36,11 @@ def known_returns():
     return pd.DataFrame(rows)
 
 
-def known_scores():
+def known_scores(aris_by_method=None):
+    """Clustering scores of pendulum, seed by seed (two seeds unless given)."""
+    aris_by_method = aris_by_method or {"hpm": (0.9, 0.7), "ria": (0.5, 0.6), "cadm": (0.3, 0.3), "tmcl": (0.0, 0.1)}
     rows = []
-    for method, aris in (("hpm", (0.9, 0.7)), ("ria", (0.5, 0.6)), ("cadm", (0.3, 0.3)), ("tmcl", (0.0, 0.1))):
+    for method, aris in aris_by_method.items():
         for seed, ari in enumerate(aris):
             for split in ("train", "test"):
                 rows.append({"env": "pendulum", "method": method, "seed": seed, "split": split, "settings": 8,
@@ -107,17 +109,127 @@ def test_paper_comparison_scores_the_training_split_and_shows_the_others():
         tables.paper_vs_measured(tables.clustering_table(scores), split="heldout")
 
 
-def test_clustering_verdict_needs_separate_intervals():
-    scores = known_scores()
-    ria = scores["method"] == "ria"
-    scores.loc[ria, "ari"] = np.where(scores.loc[ria, "seed"] == 0, 0.7, 0.8)  # RIA 0.75 [0.7, 0.8], HPM 0.8 [0.7, 0.9]
-    summary = tables.returns_table(known_returns())
-    claims = tables.claims(summary, tables.clustering_table(scores), ABLATIONS).set_index("claim")
-    assert claims.loc["hpm_clusters_best", "verdict"] == "inconclusive"  # higher mean, overlapping intervals
-    scores.loc[ria, "ari"] = 0.85
-    claims = tables.claims(summary, tables.clustering_table(scores), ABLATIONS).set_index("claim")
+def learned_returns():
+    """Three seeds of every method, two test settings; random actions (one seed) and true_dynamics
+    at both ends: pendulum's gap is -1000 to -100, halfcheetah's -50 to 950."""
+    def same(values):  # the same return in settings a and b, per seed
+        return {seed: {"a": v, "b": v} for seed, v in enumerate(values)}
+    rows = returns_rows("pendulum", "random", {0: {"a": -1000, "b": -1000}})
+    rows += returns_rows("pendulum", "true_dynamics", same([-100, -100, -100]))
+    rows += returns_rows("pendulum", "hpm", {0: {"a": -200, "b": -300}, 1: {"a": -250, "b": -350},
+                                             2: {"a": -220, "b": -320}})            # -273.3, gap 81%
+    rows += returns_rows("pendulum", "hpm_k1", same([-600, -650, -620]))          # -623.3, gap 42%
+    rows += returns_rows("pendulum", "hpm_euclidean", same([-150, -160, -170]))   # -160, gap 93%
+    rows += returns_rows("halfcheetah", "random", {0: {"a": -50, "b": -50}})
+    rows += returns_rows("halfcheetah", "true_dynamics", same([950, 950, 950]))
+    rows += returns_rows("halfcheetah", "hpm", same([320, 300, 310]))             # gap 36%
+    rows += returns_rows("halfcheetah", "ria", same([200, 215, 190]))             # gap 25.2%
+    rows += returns_rows("halfcheetah", "hpm_euclidean", same([100, 110, 90]))    # gap 15%: did not learn
+    return pd.DataFrame(rows)
+
+
+def three_seed_scores():
+    return known_scores({"hpm": (0.9, 0.85, 0.8), "ria": (0.5, 0.6, 0.55), "cadm": (0.3, 0.3, 0.35),
+                         "tmcl": (0.0, 0.1, 0.05)})
+
+
+def verdicts_of(returns, scores):
+    table = tables.claims(tables.returns_table(returns), tables.clustering_table(scores), ABLATIONS)
+    return table.set_index("claim")
+
+
+def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned():
+    claims = verdicts_of(learned_returns(), three_seed_scores())
+    verdicts = claims["verdict"]
+    assert verdicts["hpm_beats_ria_returns"] == "holds"       # halfcheetah 310 [300, 320] > 202 [190, 215]; ant not run
+    assert "not run: ant" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    assert "gap closed 36% [35%, 37%]" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    assert verdicts["hpm_clusters_best"] == "holds"           # 0.85 [0.8, 0.9] above 0.55, 0.32, 0.05
+    assert verdicts["k_above_1_beats_k1"] == "holds"          # -273 [-300, -250] above -623
+    # pendulum: euclidean's interval lies above cde's (does not hold); halfcheetah: euclidean did not learn
+    assert verdicts["cde_beats_euclidean"] == "does not hold"
+    evidence = claims.loc["cde_beats_euclidean", "evidence"]
+    assert "halfcheetah: hpm" in evidence and "hpm_euclidean did not learn the task: closes 15% of the gap" in evidence
+    empty = tables.claims(tables.returns_table(learned_returns()).iloc[0:0],
+                          tables.clustering_table(three_seed_scores()).iloc[0:0], ABLATIONS)
+    assert set(empty["verdict"]) == {"not run"}
+
+
+def test_a_verdict_on_overlapping_intervals_is_inconclusive():
+    returns = learned_returns()
+    ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")
+    returns.loc[ria, "return"] = returns.loc[ria, "seed"].map({0: 250, 1: 330, 2: 290})  # 290 [250, 330] vs 310
+    assert verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
+    # ria's mean higher, its interval around hpm's
+    returns.loc[ria, "return"] = returns.loc[ria, "seed"].map({0: 290, 1: 400, 2: 340})
+    claims = verdicts_of(returns, three_seed_scores())
+    assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"  # not "does not hold": noise
+    assert "the 95% intervals overlap" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    scores = three_seed_scores()
+    scores.loc[scores["method"] == "ria", "ari"] = scores.loc[scores["method"] == "ria", "seed"].map({0: 0.7, 1: 0.9,
+                                                                                                      2: 0.8})
+    assert verdicts_of(learned_returns(), scores).loc["hpm_clusters_best", "verdict"] == "inconclusive"
+    scores.loc[scores["method"] == "ria", "ari"] = 0.95  # ria above hpm's whole interval
+    claims = verdicts_of(learned_returns(), scores)
     assert claims.loc["hpm_clusters_best", "verdict"] == "does not hold"
-    assert "best baseline ria 0.850" in claims.loc["hpm_clusters_best", "evidence"]
+    assert "best baseline ria 0.950" in claims.loc["hpm_clusters_best", "evidence"]
+
+
+def test_a_verdict_with_one_seed_is_inconclusive():
+    returns = learned_returns()
+    claims = verdicts_of(returns[returns["seed"] == 0], known_scores({m: a[:1] for m, a in
+                                                                      [("hpm", (0.9,)), ("ria", (0.5,)),
+                                                                       ("cadm", (0.3,)), ("tmcl", (0.0,))]}))
+    assert set(claims["verdict"]) == {"inconclusive"}
+    assert "ran 1 seed(s), fewer than 3" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    assert "ran 1 seed(s)" in claims.loc["hpm_clusters_best", "evidence"]
+
+
+def test_a_method_below_the_learning_floor_makes_the_claim_inconclusive():
+    returns = learned_returns()
+    ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")
+    returns.loc[ria, "return"] -= 100  # ria 102: 15% of the gap; hpm still far above it
+    claims = verdicts_of(returns, three_seed_scores())
+    assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
+    assert "ria did not learn the task: closes 15% of the gap, under 25%" in claims.loc["hpm_beats_ria_returns",
+                                                                                          "evidence"]
+    no_references = returns[~returns["method"].isin(["random", "true_dynamics"])]
+    claims = verdicts_of(no_references, three_seed_scores())
+    assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
+    assert "learning not checked" in claims.loc["hpm_beats_ria_returns", "evidence"]
+
+
+def test_gap_closed_is_computed_from_the_iqm_with_an_interval_over_seeds():
+    settings = ("a", "b", "c", "d")
+    rows = returns_rows("pendulum", "random", {0: dict(zip(settings, (-1000, -1000, -1000, -5000), strict=True))})
+    rows += returns_rows("pendulum", "true_dynamics", {s: dict(zip(settings, (0, 0, 0, 8000), strict=True))
+                                                       for s in range(3)})
+    rows += returns_rows("pendulum", "oracle", {0: dict(zip(settings, (-500, -400, -600, 9000), strict=True)),
+                                                1: dict(zip(settings, (-300, -300, -300, 9000), strict=True)),
+                                                2: dict(zip(settings, (-700, -500, -600, 9000), strict=True))})
+    summary = tables.returns_table(pd.DataFrame(rows)).set_index(["env", "method"])
+    # IQM over settings (the middle two of four): random -1000, true_dynamics 0, oracle's setting
+    # means -500, -400, -500, 9000 -> IQM -450: gap closed 55%, whatever the outlying setting d says
+    assert summary.loc[("pendulum", "random"), "iqm"] == -1000
+    assert summary.loc[("pendulum", "true_dynamics"), "iqm"] == 0
+    assert summary.loc[("pendulum", "oracle"), "gap_closed"] == pytest.approx(0.55)
+    low, high = summary.loc[("pendulum", "oracle"), ["gap_ci_low", "gap_ci_high"]]
+    assert 0.35 <= low < 0.55 < high <= 0.7  # seeds' IQMs -450, -300, -600
+    assert summary.loc[("pendulum", "true_dynamics"), "gap_closed"] == 1.0
+    assert np.isnan(summary.loc[("pendulum", "random"), "gap_ci_low"])  # one seed: no interval
+    shown = tables.returns_markdown(tables.returns_table(pd.DataFrame(rows))).set_index("method")
+    assert shown.loc["oracle", "gap_closed"].startswith("55% [")
+
+
+def test_the_returns_table_has_a_row_per_split_with_returns_test_first():
+    returns = learned_returns()
+    train = returns[returns["method"].isin(["hpm", "random"])].assign(split="train")
+    summary = tables.returns_table(pd.concat([returns, train]))
+    assert summary["split"].iloc[0] == "test" and set(summary["split"]) == {"test", "train"}
+    assert set(summary.loc[summary["split"] == "train", "method"]) == {"hpm", "random"}
+    assert len(tables.test_returns(summary)) == len(tables.returns_table(returns))
+    only_random = returns[returns["method"] == "random"].assign(split="train")
+    assert set(tables.returns_table(pd.concat([returns, only_random]))["split"]) == {"test"}
 
 
 def test_float_noise_is_shown_as_zero(tmp_path):
@@ -170,17 +282,6 @@ def test_figure5_variants_come_from_the_method_table_by_option():
                                                   "similarity": {"cde": "hpm"}}
     del config["method_table"]["hpm"]
     assert pipeline.ablation_variants(config) == {"top_k": {}, "similarity": {}}
-
-
-def test_claim_verdicts_from_the_measured_means():
-    summary = tables.returns_table(known_returns())
-    verdicts = tables.claims(summary, tables.clustering_table(known_scores()), ABLATIONS).set_index("claim")["verdict"]
-    assert verdicts["hpm_beats_ria_returns"] == "holds"        # halfcheetah 110 > 90 (ant not run)
-    assert verdicts["hpm_clusters_best"] == "holds"            # 0.8 > 0.55, 0.3, 0.05
-    assert verdicts["k_above_1_beats_k1"] == "holds"           # -250 > -450
-    assert verdicts["cde_beats_euclidean"] == "does not hold"  # halfcheetah: 110 < 200
-    empty = tables.claims(summary.iloc[0:0], tables.clustering_table(known_scores()).iloc[0:0], ABLATIONS)
-    assert set(empty["verdict"]) == {"not run"}
 
 
 def test_report_cli_writes_every_table_and_figure(tmp_path):
@@ -250,5 +351,6 @@ def test_the_report_landing_page_reads_the_tables_the_report_writes():
     """workflow.rst cannot import hpm.artifacts: its table paths are checked against it here."""
     page = (REPO / "workflow" / "report" / "workflow.rst").read_text()
     files = re.findall(r":file: (\S+)", page)
-    assert files == [f"{artifacts.TABLES}/claims.csv", f"{artifacts.TABLES}/paper_vs_measured.csv"]
-    assert all(Path(f).stem in artifacts.REPORT_TABLES for f in files)
+    # the rounded copies (the .md's cells), not the full-precision CSVs
+    assert files == [f"{artifacts.TABLES}/claims.shown.csv", f"{artifacts.TABLES}/paper_vs_measured.shown.csv"]
+    assert all("shown.csv" in artifacts.REPORT_TABLES[Path(f).name.split(".")[0]] for f in files)

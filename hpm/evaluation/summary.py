@@ -1,9 +1,10 @@
-"""What `hpm summary` reads and adds to the report's returns table: the random-action returns,
-how much of the gap to true_dynamics a method closes, and the stage times.
+"""What `hpm summary` reads beside the report's returns table: the random-action returns and
+the stage times.
 
-Random actions' returns come from the collect stage's test-split episodes (uniform random
-actions in the same test settings); the methods' from their returns.csv files. The per-method
-summary itself is the report's (hpm.report.tables.returns_table), so both say the same.
+Random actions' returns come from the collect stage's held-out and test episodes (uniform
+random actions in the training and the test settings); the methods' from their returns.csv
+files. The per-method summary itself, with the gap each method closes, is the report's
+(hpm.report.tables.returns_table), so both say the same.
 """
 
 from __future__ import annotations
@@ -15,33 +16,27 @@ import pandas as pd
 
 from hpm import artifacts
 from hpm.data.episodes import Episodes
-from hpm.settings import setting_id
+from hpm.settings import SPLIT_FACTORS, setting_id
 
 
 def random_action_returns(files) -> pd.DataFrame:
+    """One row per episode of random-action data, under the returns' split of its settings
+    (held-out data: the training settings, split "train")."""
     rows = []
     for data in files:
         for episode in np.unique(data.episode):
-            rows.append({"env": data.env, "method": "random", "seed": 0, "split": data.split,
+            rows.append({"env": data.env, "method": "random", "seed": 0, "split": SPLIT_FACTORS[data.split],
                          "setting": setting_id(data.setting), "episode": int(episode),
                          "return": float(data.rewards[data.episode == episode].sum())})
     return pd.DataFrame(rows)
 
 
-def gap_closed(summary: pd.DataFrame, env: str, method: str, lower: str = "random",
-               upper: str = "true_dynamics") -> float:
-    """(method - lower) / (upper - lower) of the mean test returns in one env; `summary` is the
-    report's returns table (hpm.report.tables.returns_table)."""
-    value = summary.set_index(["env", "method"])["mean"]
-    return float((value[env, method] - value[env, lower]) / (value[env, upper] - value[env, lower]))
-
-
 def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
-    """Every returns.csv of an env plus the random-action returns of its test data."""
+    """Every returns.csv of an env plus the random-action returns of its held-out and test data."""
     results_dir = Path(results_dir)
     tables = [pd.read_csv(p) for p in sorted(results_dir.glob(artifacts.pattern(artifacts.RETURNS, env=env)))]
-    files = [Episodes.load(p) for p in
-             sorted(results_dir.glob(artifacts.pattern(artifacts.DATA, env=env, split="test")))]
+    files = [Episodes.load(p) for split in ("heldout", "test") for p in
+             sorted(results_dir.glob(artifacts.pattern(artifacts.DATA, env=env, split=split)))]
     if not tables or not files:
         raise FileNotFoundError(f"no returns.csv or test data for {env!r} under {results_dir}")
     return pd.concat(tables + [random_action_returns(files)], ignore_index=True)

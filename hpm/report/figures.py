@@ -98,9 +98,10 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
 
 
 def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
-    """Mean test return per env and method with 95% CIs over seeds; random actions as a line."""
+    """Mean test return per env and method with 95% CIs over seeds; random actions and true_dynamics
+    as lines (the gap's two ends), and under each method the share of that gap it closes (IQM)."""
     envs = list(dict.fromkeys(summary["env"]))
-    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.8), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
         part = summary[(summary["env"] == env) & (summary["method"] != "random")].set_index("method")
         methods = ordered(part.index)
@@ -111,36 +112,43 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         random = summary[(summary["env"] == env) & (summary["method"] == "random")]
         if len(random):
             ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
+        clipped = _keep_learned_methods_readable(ax, methods, means, low, high, random["mean"].to_numpy())
+        if "true_dynamics" in methods and not clipped:
+            ax.axhline(means[methods.index("true_dynamics")], color="tab:green", linestyle=":", label="true dynamics")
+        if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
-        _keep_learned_methods_readable(ax, methods, means, low, high, random["mean"].to_numpy())
-        ax.set_xticks(range(len(methods)), methods, rotation=45, ha="right", fontsize=7)
-        ax.set_title(env)
+        gaps = part.loc[methods, "gap_closed"].to_numpy()
+        labels = [m if m == "true_dynamics" or not np.isfinite(g) else f"{m}\n{g:.0%}" for m, g in
+                  zip(methods, gaps, strict=True)]
+        ax.set_xticks(range(len(methods)), labels, rotation=45, ha="right", fontsize=7)
+        ax.set_title(env + (" (under each method: gap closed, IQM)" if np.isfinite(gaps).any() else ""), fontsize=9)
         ax.set_ylabel("mean test return")
     return save(fig, stem)
 
 
-def _keep_learned_methods_readable(ax, methods, means, low, high, references) -> None:
+def _keep_learned_methods_readable(ax, methods, means, low, high, references) -> bool:
     """Where true_dynamics' interval dwarfs the learned methods' (HalfCheetah's quick planner
     in the true simulator: returns in the thousands against tens), scale the axis to the learned
-    methods and random actions, and write true_dynamics' value on its clipped bar."""
+    methods and random actions, and write true_dynamics' value on its clipped bar; whether it did."""
     if "true_dynamics" not in methods:
-        return
+        return False
     i = methods.index("true_dynamics")
     others = [j for j in range(len(methods)) if j != i and np.isfinite(means[j])]
     if not others or not np.isfinite(means[i]):
-        return
+        return False
     ends = np.concatenate([means[others] - low[others], means[others] + high[others], np.asarray(references, float)])
     ends = ends[np.isfinite(ends)]
     lo, hi = ends.min(), ends.max()
     span = hi - lo if hi - lo > 1e-6 * max(1.0, abs(hi)) else max(1.0, abs(hi))
     if means[i] - low[i] >= lo - 3 * span and means[i] + high[i] <= hi + 3 * span:
-        return
+        return False
     ax.set_ylim(lo - 0.15 * span, hi + 0.15 * span)
     above = means[i] > hi
     ax.text(i, hi + 0.1 * span if above else lo - 0.1 * span,
             f"{means[i]:.0f}\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]\noff scale",
             ha="center", va="top" if above else "bottom", fontsize=6,
             bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
+    return True
 
 
 def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, Mapping[str, str]]) -> list[Path]:

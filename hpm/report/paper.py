@@ -31,8 +31,14 @@ def table3() -> pd.DataFrame:
 CLAIMS = {
     "hpm_beats_ria_returns": "HPM's test return beats RIA's in Ant and HalfCheetah (the paper: by about 20%)",
     "hpm_clusters_best": "HPM's z cluster better (ARI, held-out episodes of the training settings) than every "
-                         "baseline's (TMCL, CaDM, RIA); holds only where the 95% intervals do not overlap",
+                         "baseline's (TMCL, CaDM, RIA)",
     "k_above_1_beats_k1": "Every k > 1 gives a higher pendulum test return than k = 1 (Figure 5, left)",
     "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah "
                            "(Figure 5)",
+}
+# The envs each claim is judged in (the paper's words above).
+CLAIM_ENVS = {
+    "hpm_beats_ria_returns": ("ant", "halfcheetah"),
+    "k_above_1_beats_k1": ("pendulum",),
+    "cde_beats_euclidean": ("pendulum", "halfcheetah"),
 }

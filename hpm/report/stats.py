@@ -25,10 +25,30 @@ def bootstrap_ci(values, seed: int = 0) -> tuple[float, float]:
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
-def iqm(values) -> float:
-    """Interquartile mean: the mean of the middle 50% (scipy's 25% trimmed mean)."""
+def iqm(values, axis: int | None = None):
+    """Interquartile mean: the mean of the middle 50% (scipy's 25% trimmed mean); along `axis`
+    of an array (an array of IQMs), or of all values (a float)."""
     values = np.asarray(values, dtype=float)
+    if axis is not None:
+        return stats.trim_mean(values, 0.25, axis=axis)
     return float(stats.trim_mean(values, 0.25)) if len(values) else float("nan")
+
+
+def bootstrap_statistic_ci(per_seed: np.ndarray, statistic, seed: int = 0) -> tuple[float, float]:
+    """95% percentile-bootstrap interval of `statistic` over the rows (seeds) of `per_seed`
+    (seeds x settings): whole seeds are resampled, so a statistic across settings (an IQM)
+    keeps each seed's settings together. `statistic` maps (..., seeds, settings) to (...), so
+    that every resample is computed at once. (nan, nan) for fewer than two seeds."""
+    per_seed = np.asarray(per_seed, dtype=float)
+    if len(per_seed) < 2:
+        return float("nan"), float("nan")
+    if (per_seed == per_seed[0]).all():  # every seed alike: scipy's interval would be degenerate
+        value = float(statistic(per_seed))
+        return value, value
+    result = stats.bootstrap((np.arange(len(per_seed)),), lambda index, axis: statistic(per_seed[index.astype(int)]),
+                             n_resamples=RESAMPLES, confidence_level=CONFIDENCE, method="percentile",
+                             vectorized=True, rng=np.random.default_rng(seed))
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def mean_and_ci(values, seed: int = 0) -> dict[str, float]:

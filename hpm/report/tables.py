@@ -17,10 +17,17 @@ from hpm import artifacts
 from hpm.evaluation.clustering import SCORE_COLUMNS, SPLITS
 from hpm.io import atomic_path
 from hpm.report import paper
-from hpm.report.stats import iqm, mean_and_ci
+from hpm.report.stats import bootstrap_statistic_ci, iqm, mean_and_ci
 
 METRICS = ("ari", "ami", "v_measure")  # the paper's Table 3
 HOLDS, FAILS, INCONCLUSIVE, NOT_RUN = "holds", "does not hold", "inconclusive", "not run"
+RANDOM = "random"  # the returns of uniform random actions (the collect stage's episodes)
+GAP_ENDS = (RANDOM, "true_dynamics")  # a learned agent's return is placed between these two
+# A comparison of two methods is a verdict only with this many seeds each, and for returns only
+# where both closed at least LEARNING_FLOOR of the gap (IQM over settings): below it a method did
+# not learn the task, and its order against another is noise (docs/results.md, "How a claim is judged").
+MIN_SEEDS = 3
+LEARNING_FLOOR = 0.25
 # held-out episodes of the training settings: the split the paper's numbers fit (docs/results.md)
 TABLE3_SPLIT = "train"
 
@@ -57,15 +64,51 @@ def returns_by_setting(returns: pd.DataFrame) -> pd.DataFrame:
     return _over_seeds(per_seed, ["env", "method", "split", "setting"], "return")
 
 
-def returns_table(returns: pd.DataFrame, split: str = "test") -> pd.DataFrame:
-    """Per (env, method) over the split's settings: the mean and the interquartile mean across
-    settings (of the seed-mean per setting), and the mean's 95% CI over seeds."""
-    part = returns[returns["split"] == split]
-    per_setting = part.groupby(["env", "method", "setting"])["return"].mean()
-    per_seed = part.groupby(["env", "method", "seed"], as_index=False)["return"].mean()
-    table = _over_seeds(per_seed, ["env", "method"], "return").rename(columns={"n": "seeds"})
-    aggregates = per_setting.groupby(["env", "method"]).agg(iqm=iqm, settings="count").reset_index()
-    return table.merge(aggregates, on=["env", "method"])
+def _seed_by_setting(part: pd.DataFrame) -> pd.DataFrame:
+    """Seeds x settings: each seed's mean return per setting (over its episodes)."""
+    return part.groupby(["seed", "setting"])["return"].mean().unstack("setting")
+
+
+def _gap_statistic(lower: float, upper: float):
+    """The gap closed by a (seeds x settings) table: (IQM over settings of the mean over seeds
+    - lower) / (upper - lower), where lower and upper are random actions' and true_dynamics' IQMs."""
+    return lambda per_seed: (iqm(np.nanmean(per_seed, axis=-2), axis=-1) - lower) / (upper - lower)
+
+
+def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
+    """Per (env, method, split) over the split's settings, test first: the mean return (each
+    seed's mean over settings and episodes, then over seeds) with its 95% CI over seeds, the
+    interquartile mean across settings of the seed-mean per setting, and `gap_closed`: how much
+    of the gap from random actions to true_dynamics (same planner) the method's IQM closes,
+    with its 95% CI from resampling whole seeds (NaN without both references). A split appears
+    where a method other than random actions has returns in it."""
+    rows = []
+    splits = sorted(set(returns.loc[returns["method"] != RANDOM, "split"]), key=lambda s: (s != "test", s))
+    for (env, split), part in returns[returns["split"].isin(splits)].groupby(["env", "split"], sort=True):
+        tables = {method: _seed_by_setting(runs) for method, runs in part.groupby("method", sort=True)}
+        ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
+        gap = _gap_statistic(*ends) if np.all(np.isfinite(ends)) and ends[1] > ends[0] else None
+        for method, per_seed in tables.items():
+            row = {"env": env, "method": method, "split": split, **mean_and_ci(np.nanmean(per_seed, axis=1))}
+            row["seeds"] = row.pop("n")
+            row.update(iqm=iqm(per_seed.mean(axis=0)), settings=per_seed.shape[1])
+            if gap is None:
+                row.update(gap_closed=np.nan, gap_ci_low=np.nan, gap_ci_high=np.nan)
+            else:
+                low, high = bootstrap_statistic_ci(per_seed.to_numpy(), gap)
+                row.update(gap_closed=float(gap(per_seed.to_numpy())), gap_ci_low=low, gap_ci_high=high)
+            rows.append(row)
+    columns = ["env", "method", "split", "mean", "ci_low", "ci_high", "seeds", "iqm", "settings", "gap_closed",
+               "gap_ci_low", "gap_ci_high"]
+    order = {s: i for i, s in enumerate(splits)}
+    table = pd.DataFrame(rows, columns=columns)
+    return table.sort_values(["split", "env", "method"], key=lambda c: c.map(order) if c.name == "split" else c,
+                             kind="stable", ignore_index=True)
+
+
+def test_returns(summary: pd.DataFrame) -> pd.DataFrame:
+    """The returns table's rows of the unseen test settings: what the paper's Figure 4 and claims are about."""
+    return summary[summary["split"] == "test"]
 
 
 def prediction_table(prediction: pd.DataFrame) -> pd.DataFrame:
@@ -121,40 +164,89 @@ def table3_layout(comparison: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _mean_return(returns: pd.DataFrame, env: str, method: str) -> float | None:
-    row = returns[(returns["env"] == env) & (returns["method"] == method)]
-    return float(row["mean"].iloc[0]) if len(row) else None
+def _bounds(row: pd.Series, metric: str) -> tuple[float, float, float]:
+    """A row's value and 95% interval: a returns row's mean ("mean", "ci_low", "ci_high") or a
+    clustering row's score (metric, metric_ci_low, metric_ci_high)."""
+    prefix = "" if metric == "mean" else f"{metric}_"
+    return tuple(float(row.get(key, np.nan)) for key in (metric, f"{prefix}ci_low", f"{prefix}ci_high"))
 
 
-def _returns_comparison(returns: pd.DataFrame, better: str, worse: str, envs: tuple[str, ...],
-                        describe) -> tuple[str, str] | None:
-    """Whether `better`'s mean test return beats `worse`'s in every env of `envs` that has both,
-    with the evidence (describe(env, better_value, worse_value) per env); None if none has both."""
-    found = {env: (_mean_return(returns, env, better), _mean_return(returns, env, worse)) for env in envs}
-    done = {env: v for env, v in found.items() if None not in v}
-    if not done:
+def _interval(row: pd.Series, metric: str, digits: int = 3) -> str:
+    value, low, high = _bounds(row, metric)
+    return f"{value:.{digits}f}" + (f" [{low:.{digits}f}, {high:.{digits}f}]" if np.isfinite(low) else "")
+
+
+def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool) -> tuple[str, str]:
+    """Whether `better` beats `other` in `metric`, with the reason: inconclusive where either ran
+    fewer than MIN_SEEDS seeds, where (`learned`: for returns) either closed less than
+    LEARNING_FLOOR of the gap or the gap is unknown, or where the 95% intervals overlap; holds
+    where `better`'s interval lies above `other`'s, does not hold where it lies below."""
+    for row in (better, other):
+        if row["seeds"] < MIN_SEEDS:
+            return INCONCLUSIVE, f"{row.name[-1]} ran {row['seeds']} seed(s), fewer than {MIN_SEEDS}"
+    if learned:
+        for row in (better, other):
+            if not np.isfinite(row["gap_closed"]):
+                return INCONCLUSIVE, (f"learning not checked: no returns of random actions and true_dynamics "
+                                      f"to place {row.name[-1]} between")
+            if row["gap_closed"] < LEARNING_FLOOR:
+                return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {row['gap_closed']:.0%} of the "
+                                      f"gap, under {LEARNING_FLOOR:.0%}")
+    (b, b_low, b_high), (o, o_low, o_high) = _bounds(better, metric), _bounds(other, metric)
+    if not np.isfinite([b, b_low, b_high, o, o_low, o_high]).all():
+        return INCONCLUSIVE, "no interval"
+    if b_low > o_high:
+        return HOLDS, "the intervals are apart"
+    if b_high < o_low:
+        return FAILS, "the intervals are apart"
+    return INCONCLUSIVE, "the 95% intervals overlap"
+
+
+def _combined(verdicts: list[str]) -> str:
+    """A claim made of several comparisons: does not hold if one does not, holds if all do."""
+    return FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
+
+
+def _returns_evidence(row: pd.Series) -> str:
+    gap = "" if not np.isfinite(row["gap_closed"]) else (
+        f", gap closed {row['gap_closed']:.0%}" + (f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]"
+                                                   if np.isfinite(row["gap_ci_low"]) else ""))
+    return f"{row.name[-1]} {_interval(row, 'mean', 1)}{gap}"
+
+
+def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]) -> tuple[str, str] | None:
+    """A returns claim made of comparisons (env, label, better, other): the combined verdict and
+    the evidence of each comparison that ran; None if none ran. `summary`: test_returns(...)
+    indexed by (env, method)."""
+    verdicts, texts, missing = [], [], []
+    for env, label, better, other in pairs:
+        if (env, better) not in summary.index or (env, other) not in summary.index:
+            missing.append(f"{env} {label}".strip())
+            continue
+        verdict, reason = _judge(summary.loc[(env, better)], summary.loc[(env, other)], "mean", learned=True)
+        verdicts.append(verdict)
+        texts.append(f"{env}{' ' + label if label else ''}: {_returns_evidence(summary.loc[(env, better)])} vs "
+                     f"{_returns_evidence(summary.loc[(env, other)])}: {verdict} ({reason})")
+    if not verdicts:
         return None
-    text = "; ".join(describe(env, b, w) for env, (b, w) in done.items())
-    missing = sorted(set(found) - set(done))
-    verdict = HOLDS if all(b > w for b, w in done.values()) else FAILS
-    return verdict, text + (f"; not run: {', '.join(missing)}" if missing else "")
+    return _combined(verdicts), "; ".join(texts) + (f"; not run: {', '.join(missing)}" if missing else "")
 
 
 def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[str, Mapping[str, str]]) -> pd.DataFrame:
-    """Each of the paper's claims with a verdict from the measured means (hpm.report.paper.CLAIMS):
-    holds, does not hold, or not run (a method or env the claim needs has no results).
-    `ablations`: Figure 5's variants, hpm.pipeline.ablation_variants."""
+    """Each of the paper's claims with a verdict (hpm.report.paper.CLAIMS): holds, does not hold,
+    inconclusive (_judge) or not run (a method or env the claim needs has no results).
+    `returns`: returns_table(...); `ablations`: Figure 5's variants, hpm.pipeline.ablation_variants."""
     rows = []
+    summary = test_returns(returns).set_index(["env", "method"])
 
     def add(claim, verdict, evidence):
         rows.append({"claim": claim, "statement": paper.CLAIMS[claim], "verdict": verdict, "evidence": evidence})
 
     # 1. HPM above RIA in returns, ant and halfcheetah
-    result = _returns_comparison(returns, "hpm", "ria", ("ant", "halfcheetah"), lambda env, h, r: (
-        f"{env}: hpm {h:.1f} vs ria {r:.1f} ({(h - r) / abs(r):+.0%} of RIA's magnitude)"))
+    result = _returns_claim(summary, [(env, "", "hpm", "ria") for env in paper.CLAIM_ENVS["hpm_beats_ria_returns"]])
     add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
 
-    # 2. HPM clusters best, per env with all four methods, on the split the paper scored, with intervals
+    # 2. HPM clusters best, per env with all four methods, on the split the paper scored
     split = clustering[clustering["split"] == TABLE3_SPLIT].set_index(["env", "method"])
     envs = sorted({env for env, _ in split.index})
     complete = [env for env in envs if all((env, m) in split.index for m in paper.TABLE3_METHODS)]
@@ -164,46 +256,29 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
         verdicts, texts = [], []
         for env in complete:
             hpm, baselines = split.loc[(env, "hpm")], [split.loc[(env, b)] for b in paper.BASELINES]
-            verdicts += [_interval_verdict(hpm, b, "ari") for b in baselines]  # against each, not only the best
+            judged = [_judge(hpm, b, "ari", learned=False) for b in baselines]  # against each, not only the best
+            verdicts += [verdict for verdict, _ in judged]
             best = max(baselines, key=lambda r: r["ari"] if np.isfinite(r["ari"]) else -np.inf)
+            reasons = sorted({f"{verdict} against {b.name[1]} ({reason})"
+                              for b, (verdict, reason) in zip(baselines, judged, strict=True)})
             texts.append(f"{env}: ARI hpm {_interval(hpm, 'ari')}, best baseline {best.name[1]} "
-                         f"{_interval(best, 'ari')}")
-        verdict = FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
-        add("hpm_clusters_best", verdict, "; ".join(texts))
+                         f"{_interval(best, 'ari')}; {', '.join(reasons)}")
+        add("hpm_clusters_best", _combined(verdicts), "; ".join(texts))
 
     # 3. k > 1 above k = 1 (pendulum); hpm is k = 3
     k_methods = {int(k): name for k, name in ablations["top_k"].items()}
-    values = {k: _mean_return(returns, "pendulum", m) for k, m in k_methods.items()}
-    values = {k: v for k, v in values.items() if v is not None}
-    if 1 not in values or len(values) < 2:
-        add("k_above_1_beats_k1", NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")
-    else:
-        text = ", ".join(f"k={k}: {v:.1f}" for k, v in sorted(values.items()))
-        add("k_above_1_beats_k1", HOLDS if all(v > values[1] for k, v in values.items() if k > 1) else FAILS, text)
+    pairs = [(env, f"k={k} vs k=1", k_methods[k], k_methods[1]) for env in paper.CLAIM_ENVS["k_above_1_beats_k1"]
+             for k in sorted(k_methods) if k > 1 and 1 in k_methods]
+    result = _returns_claim(summary, pairs)
+    add("k_above_1_beats_k1", *(result or (NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")))
 
     # 4. CDE above Euclidean
     cde, euclidean = (ablations["similarity"].get(value) for value in ("cde", "euclidean"))
-    result = cde and euclidean and _returns_comparison(returns, cde, euclidean, ("pendulum", "halfcheetah"),
-                                                       lambda env, c, e: f"{env}: cde {c:.1f} vs euclidean {e:.1f}")
+    result = cde and euclidean and _returns_claim(
+        summary, [(env, "", cde, euclidean) for env in paper.CLAIM_ENVS["cde_beats_euclidean"]])
     add("cde_beats_euclidean", *(result or (NOT_RUN, "no hpm returns with cde and with euclidean similarity "
                                                      "for pendulum or halfcheetah")))
     return pd.DataFrame(rows)
-
-
-def _interval(row: pd.Series, metric: str) -> str:
-    low, high = row.get(f"{metric}_ci_low", np.nan), row.get(f"{metric}_ci_high", np.nan)
-    return f"{row[metric]:.3f}" + (f" [{low:.3f}, {high:.3f}]" if np.isfinite(low) else "")
-
-
-def _interval_verdict(better: pd.Series, other: pd.Series, metric: str) -> str:
-    """holds: `better`'s mean is higher and the 95% intervals do not overlap; inconclusive: higher
-    but overlapping (or no intervals), or a mean is missing; does not hold: not higher."""
-    if not (np.isfinite(better[metric]) and np.isfinite(other[metric])):
-        return INCONCLUSIVE
-    if not better[metric] > other[metric]:
-        return FAILS
-    low, high = better.get(f"{metric}_ci_low", np.nan), other.get(f"{metric}_ci_high", np.nan)
-    return HOLDS if np.isfinite(low) and np.isfinite(high) and low > high else INCONCLUSIVE
 
 
 def _with_interval(table: pd.DataFrame, value: str, low: str, high: str, digits: int) -> pd.Series:
@@ -220,6 +295,21 @@ def clustering_markdown(table: pd.DataFrame) -> pd.DataFrame:
     shown = table[["env", "method", "split", "seeds"]].copy()
     for metric in (c for c in SCORE_COLUMNS if c in table):
         shown[metric] = _with_interval(table, metric, f"{metric}_ci_low", f"{metric}_ci_high", 3)
+    return shown
+
+
+def returns_markdown(table: pd.DataFrame) -> pd.DataFrame:
+    """The returns table with the mean's and the gap's intervals inline."""
+    shown = table[["env", "method", "split"]].copy()
+    shown["mean"] = _with_interval(table, "mean", "ci_low", "ci_high", 1)
+    shown[["seeds", "iqm", "settings"]] = table[["seeds", "iqm", "settings"]]
+
+    def gap(row):
+        if not np.isfinite(row["gap_closed"]):
+            return ""
+        interval = f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]" if np.isfinite(row["gap_ci_low"]) else ""
+        return f"{row['gap_closed']:.0%}{interval}"
+    shown["gap_closed"] = table.apply(gap, axis=1)
     return shown
 
 
@@ -245,13 +335,26 @@ def _zero_noise(table: pd.DataFrame, below: float = 1e-12) -> pd.DataFrame:
     return shown
 
 
+MARKDOWN_FLOAT_FORMAT = ".4g"
+
+
+def _as_text(shown: pd.DataFrame) -> pd.DataFrame:
+    """Every number as the .md copy prints it (4 significant digits; NaN left empty)."""
+    text = shown.copy()
+    for column in text.select_dtypes("number").columns:
+        text[column] = [f"{x:{MARKDOWN_FLOAT_FORMAT}}" if np.isfinite(x) else "" for x in text[column]]
+    return text
+
+
 def write_table(table: pd.DataFrame, out_dir: Path, name: str, markdown: pd.DataFrame | None = None) -> list[Path]:
     """out_dir/name in the formats artifacts.REPORT_TABLES gives it, each written atomically:
-    csv (full precision), md (`markdown` if given) and tex."""
+    csv (full precision), md (`markdown` if given), shown.csv (the md's cells as a CSV, for the
+    HTML report's landing page) and tex."""
     shown = _zero_noise(table if markdown is None else markdown)
     writers = {
         "csv": lambda path: table.to_csv(path, index=False),
-        "md": lambda path: Path(path).write_text(shown.to_markdown(index=False, floatfmt=".4g") + "\n"),
+        "shown.csv": lambda path: _as_text(shown).to_csv(path, index=False),
+        "md": lambda path: Path(path).write_text(shown.to_markdown(index=False, floatfmt=MARKDOWN_FLOAT_FORMAT) + "\n"),
         "tex": lambda path: Path(path).write_text(shown.to_latex(index=False, float_format="%.3f", escape=True)),
     }
     written = []
@@ -272,7 +375,7 @@ def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd
     summary = returns_table(returns)
     prediction_summary = prediction_table(prediction)
     write_table(clustering, out_dir, "clustering", clustering_markdown(clustering))
-    write_table(summary, out_dir, "returns")
+    write_table(summary, out_dir, "returns", returns_markdown(summary))
     write_table(returns_by_setting(returns), out_dir, "returns_by_setting")
     write_table(prediction_summary, out_dir, "prediction")
     comparison = paper_vs_measured(clustering)

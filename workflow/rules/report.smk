@@ -6,7 +6,12 @@ rule report:
         clustering=lambda w: pipeline.run_files(config, artifacts.CLUSTERING),
         pca=lambda w: pipeline.run_files(config, artifacts.PCA),
         logs=lambda w: pipeline.run_files(config, artifacts.TRAINING_LOG),
-        random=lambda w: [p for env in config["envs"] for p in pipeline.data_files(config, env, "test")],
+        random=lambda w: [
+            p
+            for env in config["envs"]
+            for split in ("heldout", "test")
+            for p in pipeline.data_files(config, env, split)
+        ],
     output:
         tables=[
             (
