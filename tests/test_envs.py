@@ -74,6 +74,20 @@ def test_simulator_holds_the_scaled_parameters(name, factor):
     assert moved, "the setting changed nothing in the simulator"
 
 
+def test_halfcheetah_compiles_without_the_deprecated_total_mass_to_the_same_model(capfd):
+    """The stock file's settotalmass="14" is dropped before compiling and applied to the compiled
+    model: the masses, inertias and derived constants are the stock compile's, bit for bit, and
+    MuJoCo's deprecation warning no longer reaches the log."""
+    import gymnasium
+
+    env = envs.make("halfcheetah", uniform_setting("halfcheetah", 1.0))
+    assert "settotalmass" not in "".join(capfd.readouterr())
+    stock = gymnasium.make("HalfCheetah-v5").unwrapped.model  # the stock file, attribute and warning included
+    for key in ("body_mass", "body_inertia", "body_subtreemass", "dof_invweight0", "body_invweight0", "dof_M0"):
+        np.testing.assert_array_equal(getattr(env.base.model, key), getattr(stock, key), err_msg=key)
+    assert env.base.model.body_mass.sum() == pytest.approx(14.0)
+
+
 def test_ant_masses_move_in_opposite_directions():
     original = envs.make("ant", {"mass": 1.0}).model_parameters()["body_mass"]
     held = envs.make("ant", {"mass": 1.5}).model_parameters()["body_mass"]

@@ -10,6 +10,10 @@ that the observation cannot express (contact costs are off).
 
 from __future__ import annotations
 
+import hashlib
+import os
+import tempfile
+from pathlib import Path
 from typing import Any, ClassVar
 
 import gymnasium
@@ -18,6 +22,7 @@ import numpy as np
 import torch
 
 from hpm.envs.base import PerturbedEnv
+from hpm.io import atomic_path
 
 
 def _action_cost(action: torch.Tensor, scale: float) -> torch.Tensor:
@@ -25,14 +30,45 @@ def _action_cost(action: torch.Tensor, scale: float) -> torch.Tensor:
     return (control**2).sum(dim=-1)
 
 
+def _stock_model_file(name: str) -> Path:
+    return Path(os.path.dirname(gymnasium.__file__), "envs", "mujoco", "assets", name)
+
+
+def _without_total_mass(name: str, total_mass: float) -> str:
+    """A copy of the stock model file `name` without its compiler's settotalmass="<total_mass>",
+    which MuJoCo deprecates (and says so on every compile): the caller applies the total mass to
+    the compiled model instead (mj_setTotalmass, then mj_setConst), which gives the same masses
+    and inertias bit for bit. The copy sits in the temporary folder under the stock file's
+    digest, written atomically, so concurrent jobs share it."""
+    text = _stock_model_file(name).read_text()
+    attribute = f' settotalmass="{total_mass:g}"'
+    if text.count(attribute) != 1:
+        raise RuntimeError(f"{name}: expected one {attribute.strip()} in gymnasium's model file")
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = Path(tempfile.gettempdir(), f"hpm-{Path(name).stem}-{digest}.xml")
+    if not path.exists():
+        with atomic_path(path) as tmp:
+            Path(tmp).write_text(text.replace(attribute, ""))
+    return str(path)
+
+
 class LocomotionEnv(PerturbedEnv):
     gym_id: ClassVar[str]
     gym_kwargs: ClassVar[dict[str, Any]] = {}
     control_scale: ClassVar[float] = 1.0
     extra_observation_dims = 1  # the x-velocity
+    # (stock model file, its total mass) where the stock file sets the total mass by the deprecated
+    # compiler attribute: the model is compiled without it and the mass applied afterwards.
+    stock_total_mass: ClassVar[tuple[str, float] | None] = None
 
     def _make_base(self):
-        base = gymnasium.make(self.gym_id, **self.gym_kwargs).unwrapped
+        kwargs = dict(self.gym_kwargs)
+        if self.stock_total_mass is not None:
+            kwargs["xml_file"] = _without_total_mass(*self.stock_total_mass)
+        base = gymnasium.make(self.gym_id, **kwargs).unwrapped
+        if self.stock_total_mass is not None:
+            mujoco.mj_setTotalmass(base.model, self.stock_total_mass[1])
+            mujoco.mj_setConst(base.model, base.data)
         ctrl_range = base.model.actuator_ctrlrange
         if not np.allclose(ctrl_range, [[-self.control_scale, self.control_scale]] * len(ctrl_range)):
             raise RuntimeError(f"{self.name}: unexpected control range {ctrl_range.tolist()} in {self.gym_id}")
@@ -133,6 +169,7 @@ class HalfCheetahEnv(LocomotionEnv):
     name = "halfcheetah"
     default_episode_length = 1000
     gym_id = "HalfCheetah-v5"
+    stock_total_mass = ("half_cheetah.xml", 14.0)
 
     @staticmethod
     def reward(obs, action, next_obs):
