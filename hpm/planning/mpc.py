@@ -30,6 +30,7 @@ class MPC:
         self.device = torch.device(device)
         self.generators: list[torch.Generator] = []
         self.solution: torch.Tensor | None = None
+        self.plan: torch.Tensor | None = None  # the last optimised sequences (N, H, A), for diagnostics
 
     def reset(self, seeds: Sequence[int]) -> None:
         """Start N new episodes; env i's samples (CEM's and the model's) come from a generator
@@ -42,6 +43,7 @@ class MPC:
         obs, histories, log_factors = (x.to(self.device) for x in (obs, histories, log_factors))
         objective = self.objective_factory(obs, histories, log_factors, self.generators)
         solution = optimize(objective, self.solution, self.cem, self.generators)
+        self.plan = solution
         self.solution = torch.cat([solution[:, 1:], torch.zeros_like(solution[:, :1])], dim=1)
         return solution[:, 0].cpu()
 
