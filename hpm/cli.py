@@ -128,10 +128,12 @@ def _report(args: argparse.Namespace) -> None:
     if args.random_data:
         returns = pd.concat([returns, random_action_returns([Episodes.load(p) for p in args.random_data])],
                             ignore_index=True)
-    prediction, scores = tables.load_csvs(args.prediction), tables.load_csvs(args.clustering)
+    prediction = tables.load_csvs(args.prediction)
+    scores = tables.load_csvs(args.clustering) if args.clustering else tables.no_scores()  # no method with a z
     ablations = json.loads(args.ablations)
     returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, ablations, args.tables)
-    figures.write_all_figures(tables.test_returns(returns_summary), prediction_summary, tables.load_csvs(args.pca),
+    pca = tables.load_csvs(args.pca) if args.pca else pd.DataFrame()
+    figures.write_all_figures(tables.test_returns(returns_summary), prediction_summary, pca,
                               figures.read_logs(args.logs), args.envs, ablations, args.figures)
     print(f"wrote tables to {args.tables} and figures to {args.figures}")
 
@@ -218,7 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
     report = stages.add_parser("report", help="the paper's tables and figures from the evaluation CSVs")
     for name, what in (("returns", "returns.csv"), ("prediction", "prediction.csv"), ("clustering", "clustering.csv"),
                        ("pca", "pca.csv"), ("logs", "training log.csv")):
-        report.add_argument(f"--{name}", nargs="+", required=True, help=f"every run's {what}")
+        # clustering and pca: none where no method run has a z (vanilla, oracle, true_dynamics alone)
+        report.add_argument(f"--{name}", nargs="*" if name in ("clustering", "pca") else "+", required=True,
+                            help=f"every run's {what}")
     report.add_argument("--random-data", nargs="*", default=[],
                         help="held-out and test data: the returns of random actions in the training and test settings")
     report.add_argument("--envs", nargs="*", default=[], help="envs that get a PCA figure (each needs embeddings)")

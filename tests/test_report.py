@@ -321,6 +321,25 @@ def test_report_cli_writes_every_table_and_figure(tmp_path):
     assert (out_tables / "clustering.csv").read_bytes() == first
 
 
+def test_a_report_without_any_learned_z_writes_every_table(tmp_path):
+    """vanilla and true_dynamics alone (no method with an embedding): no clustering or PCA files."""
+    returns = learned_returns()
+    returns = returns[returns["method"].isin(["random", "true_dynamics", "hpm"])].replace({"hpm": "vanilla"})
+    returns.to_csv(tmp_path / "returns.csv", index=False)
+    pd.DataFrame([{"env": "halfcheetah", "method": "vanilla", "seed": 0, "split": "test", "setting": "a", "horizon": 1,
+                   "mse": 0.1, "mse_normalized": 0.2, "starts": 10}]).to_csv(tmp_path / "prediction.csv", index=False)
+    log_path = tmp_path / "results/runs/halfcheetah/vanilla/seed0/log.csv"
+    log_path.parent.mkdir(parents=True)
+    pd.DataFrame({"iteration": [0, 1], "train_return": [np.nan, 50.0]}).to_csv(log_path, index=False)
+    assert main(["report", "--returns", str(tmp_path / "returns.csv"), "--prediction", str(tmp_path / "prediction.csv"),
+                 "--clustering", "--pca", "--logs", str(log_path), "--envs", "--tables", str(tmp_path / "tables"),
+                 "--figures", str(tmp_path / "figures")]) == 0
+    claims = pd.read_csv(tmp_path / "tables/claims.csv").set_index("claim")
+    assert claims.loc["hpm_clusters_best", "verdict"] == "not run"
+    assert "not run / 0.971" in (tmp_path / "tables/table3.md").read_text()
+    assert (tmp_path / "figures/returns.png").stat().st_size > 1000
+
+
 def test_logs_need_run_directory_paths(tmp_path):
     path = tmp_path / "log.csv"
     pd.DataFrame({"iteration": [0]}).to_csv(path, index=False)

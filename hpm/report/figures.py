@@ -208,7 +208,8 @@ def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
         ax.set_xlabel("horizon (steps, open loop)")
         ax.set_ylabel("MSE / obs std^2")
         ax.set_title(f"{env} (solid: training settings, dashed: test)", fontsize=8)
-        ax.legend(fontsize=6)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6)
     return save(fig, stem)
 
 

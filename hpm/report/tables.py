@@ -50,7 +50,14 @@ def clustering_table(scores: pd.DataFrame) -> pd.DataFrame:
             row.update({metric: stats["mean"], f"{metric}_ci_low": stats["ci_low"],
                         f"{metric}_ci_high": stats["ci_high"]})
         rows.append(row)
-    return pd.DataFrame(rows)
+    columns = ["env", "method", "split", "seeds"] + [f"{m}{suffix}" for m in SCORE_COLUMNS if m in scores
+                                                     for suffix in ("", "_ci_low", "_ci_high")]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def no_scores() -> pd.DataFrame:
+    """The clustering scores of a run set without a learned z (no method has an embedding)."""
+    return pd.DataFrame(columns=["env", "method", "seed", "split", *SCORE_COLUMNS])
 
 
 def _check_split(split: str) -> None:
