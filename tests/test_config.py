@@ -16,7 +16,7 @@ def config(repo):
 # Every preset with the overlays its header says it goes on (table3_grid, hpm_sensitivity, table3_long_fit on table3).
 PRESET_CHAINS = {"smoke": ["smoke"], "quick": ["quick"], "table3": ["table3"],
                  "table3_grid": ["table3", "table3_grid"], "hpm_sensitivity": ["table3", "hpm_sensitivity"],
-                 "table3_long_fit": ["table3", "table3_long_fit"]}
+                 "table3_long_fit": ["table3", "table3_long_fit"], "figure4": ["figure4"]}
 
 
 def test_every_preset_is_tested(repo):

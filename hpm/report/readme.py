@@ -1,7 +1,7 @@
-"""Copy generated tables into the README (and docs/results.md) between markers, so that
+"""Copy generated tables into the README (and docs/results.md, docs/learning.md) between markers, so that
 their copies cannot drift from what the report rule wrote.
 
-    <!-- generated: docs/quick/claims.md -->
+    <!-- generated: docs/figure4/returns.md -->
 
     (replaced by that file's content, verbatim, between two blank lines)
 
@@ -24,7 +24,7 @@ from pathlib import Path
 from hpm.io import atomic_path
 
 ROOT = Path(__file__).resolve().parent.parent.parent
-PAGES = ("README.md", "docs/results.md")  # the files that hold generated blocks
+PAGES = ("README.md", "docs/results.md", "docs/learning.md")  # the files that hold generated blocks
 START = re.compile(r"<!-- generated: (\S+) -->")
 BLOCK = re.compile(r"(<!-- generated: (?P<source>\S+) -->\n)(?P<body>.*?)(<!-- end generated -->)", re.S)
 

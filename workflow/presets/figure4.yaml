@@ -1,0 +1,43 @@
+# The paper's Figure 4 (test returns) in the paper's loop shape: one random-action episode per
+# training setting, then MPC episodes every iteration (10 per iteration: 11 random and 110 MPC
+# episodes of 200 steps per run), 50 epochs per iteration, so that the agents learn the task
+# rather than fit random-action data; the four methods with vanilla, oracle and true_dynamics,
+# 3 seeds, in pendulum and the claim's two envs, at one budget for every method. Returns in the
+# unseen test settings and, beside them, in the training settings (docs/results.md, "Figure 4").
+# The model and planner are the quick preset's. Its cost exceeds 2 hours on 2 cores by far (RIA's
+# and HPM's fits: docs/learning.md, "The figure4 budget"); a slice runs with one more overlay
+# that narrows envs, seeds or methods (lists replace), e.g. slice.yaml = "envs: [halfcheetah]":
+#   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml slice.yaml
+envs: [pendulum, halfcheetah, ant]
+seeds: [0, 1, 2]
+episode_length:
+  halfcheetah: 200
+  ant: 200
+collect:
+  episodes_per_setting:
+    train: 1            # the initial data: one random episode per training setting (11)
+    heldout: 1          # random actions in the training settings: prediction error, and the
+    test: 1             #   random-action end of the gap in the training and the test settings
+model:
+  hidden: 128
+  layers: 3
+training:
+  iterations: 12        # iteration 0 on the random data, then 10 MPC episodes before each of the other 11
+  epochs: 50            # per iteration, as RIA's budget: 50 passes over the data so far
+  episodes_per_iteration: 10
+planner:
+  horizon: 15
+  population: 60
+  elites: 12
+  iterations: 3
+  particles: 5
+evaluation:
+  episodes_per_setting: 1
+  return_splits: [test, train]
+  prediction_horizons: [1, 5, 10]
+methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm]
+method_table:
+  hpm: {kind: hpm, similarity_refresh: 20}  # as in the quick preset (docs/performance.md)
+threads:
+  train: 1
+  returns: 1
