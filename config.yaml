@@ -78,12 +78,16 @@ threads:                # per job of the model-heavy rules (Snakemake's -j caps 
 device: auto            # train and returns: CUDA where torch sees a GPU, else the CPU (or: cpu, cuda)
 
 planner:                # CEM as in all three baselines
+  kind: cem             # cem, or icem (Pinneri et al. 2020; docs/methods.md, "The planner")
   horizon: 30
   population: 200
   elites: 50
   iterations: 5
   alpha: 0.1
   init_var: 0.25
+  noise_beta: 2.0       # icem only: the samples' noise has power spectrum 1/f^beta along the horizon
+  population_decay: 1.25  # icem only: iteration i samples population / 1.25^i (at least 2 x elites)
+  keep_elites: 0.3      # icem only: this fraction of the elites joins the next iteration and env step
   particles: 20         # 4 per ensemble member
   rows_per_pass: 4000   # rows of one model pass (envs are grouped); on this CPU one env per
                         # pass (200 x 20 rows) is fastest; 0: all envs at once, for a GPU

@@ -15,6 +15,7 @@ import jsonschema
 import yaml
 
 from hpm import catalog, precision
+from hpm.specs import PLANNER_KINDS
 
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "config.yaml"  # the paper's protocol
@@ -34,6 +35,7 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
     with open(schema_path) as handle:
         schema = yaml.safe_load(handle)
     defs = schema["$defs"]
+    schema["properties"]["planner"]["properties"]["kind"]["enum"] = list(PLANNER_KINDS)
     defs["env_name"] = {"enum": list(catalog.ENV_NAMES)}
     defs["per_env_positive_int"] = {
         "type": "object", "additionalProperties": False, "required": list(catalog.ENV_NAMES),

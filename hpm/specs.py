@@ -31,21 +31,41 @@ class DynamicsConfig:
     logvar_bound_weight: float = 0.01
 
 
+PLANNER_KINDS = ("cem", "icem")  # CEM as the baselines plan; iCEM (hpm.planning.icem)
+ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
+
+
 @dataclass(frozen=True)
 class CEMConfig:
     """config key `planner` (without particles, rows_per_pass and precision, which belong to the
-    rollout and the job)."""
+    rollout and the job): the cross-entropy method, or iCEM with its three options."""
 
+    kind: str  # one of PLANNER_KINDS
     horizon: int
     population: int
     elites: int
     iterations: int
     alpha: float  # weight of the previous mean/variance in the update
     init_var: float
+    noise_beta: float  # iCEM: exponent of the noise's power spectrum along the horizon (0: white)
+    population_decay: float  # iCEM: iteration i samples population / decay^i (at least 2 x elites)
+    keep_elites: float  # iCEM: fraction of the elites carried to the next iteration and env step
 
     def __post_init__(self):
+        if self.kind not in PLANNER_KINDS:
+            raise ValueError(f"planner: kind {self.kind!r} is not one of {', '.join(PLANNER_KINDS)}")
         if not 0 < self.elites <= self.population:
             raise ValueError(f"planner: need 0 < elites <= population, got {self.elites} and {self.population}")
+
+    def identity(self) -> dict[str, Any]:
+        """What the planner computes with: every field, but for CEM neither its kind nor iCEM's
+        options, which it does not read (so a CEM run's fingerprint does not depend on them, and
+        is what it was before iCEM existed)."""
+        fields = dataclasses.asdict(self)
+        if self.kind == "cem":
+            for name in ("kind", *ICEM_OPTIONS):
+                del fields[name]
+        return fields
 
 
 @dataclass(frozen=True)
@@ -76,7 +96,8 @@ class TrainConfig:
     episodes_per_iteration: int
 
     def fingerprint(self) -> str:
-        return hashlib.sha256(json.dumps(dataclasses.asdict(self), sort_keys=True).encode()).hexdigest()[:16]
+        fields = {**dataclasses.asdict(self), "planner": self.planner.identity()}
+        return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TrainConfig:

@@ -1,4 +1,4 @@
-"""CEM and MPC: optimum of a known objective, batching invariance, pendulum swing-up."""
+"""CEM, iCEM and MPC: optimum of a known objective, batching invariance, pendulum swing-up."""
 
 import numpy as np
 import pytest
@@ -7,6 +7,7 @@ from paper_config import dynamics, planner
 
 from hpm import envs
 from hpm.interaction import run_episodes
+from hpm.planning import icem
 from hpm.planning.cem import optimize
 from hpm.planning.mpc import MPC, true_objective_factory
 
@@ -41,6 +42,81 @@ def test_batched_planning_equals_separate_calls():
     for i in range(5):
         alone = optimize(quadratic(targets[i:i + 1]), torch.zeros(1, 4, 2), CONFIG, generators([seeds[i]]))
         torch.testing.assert_close(alone[0], batched[i], rtol=0, atol=0)
+
+
+ICEM = planner(kind="icem", horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25,
+               noise_beta=2.0, population_decay=1.25, keep_elites=0.3)
+
+
+def test_icem_with_white_noise_no_decay_and_no_kept_elites_is_cem():
+    targets = torch.tensor([[[0.5, -0.3]] * 4, [[-0.4, 0.6]] * 4])
+    plain = planner(kind="icem", horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25,
+                    noise_beta=0.0, population_decay=1.0, keep_elites=0.0)
+    result = icem.optimize(quadratic(targets), torch.zeros(2, 4, 2), plain, generators([0, 1]))
+    cem = optimize(quadratic(targets), torch.zeros(2, 4, 2), CONFIG, generators([0, 1]))
+    torch.testing.assert_close(result.mean, cem, rtol=0, atol=0)  # draw for draw
+    # what it executes is the best sample seen, which is at least as good as CEM's mean here
+    assert (quadratic(targets)(result.best[:, None]) >= quadratic(targets)(cem[:, None]) - 1e-3).all()
+
+
+def test_icem_finds_the_optimum_of_a_known_objective_with_a_shrinking_population():
+    targets = torch.tensor([[[0.5, -0.3]] * 4, [[-0.4, 0.6]] * 4])
+    counted = []
+
+    def objective(actions):
+        counted.append(actions.shape[1])
+        return quadratic(targets)(actions)
+    result = icem.optimize(objective, torch.zeros(2, 4, 2), ICEM, generators([0, 1]))
+    torch.testing.assert_close(result.best, targets, atol=0.05, rtol=0)
+    torch.testing.assert_close(result.mean, targets, atol=0.05, rtol=0)
+    assert (quadratic(targets)(result.best[:, None]) > -0.005).all()  # the maximum is 0
+    # 200, 160, 128, ... never below 2 x 20, plus 6 kept elites from the second iteration on and the mean at the last
+    assert counted[:3] == [200, 160 + 6, 128 + 6] and counted[-1] == 40 + 6 + 1
+    assert icem.population_sizes(ICEM) == [max(40, -(-200 // 1.25**i)) for i in range(20)]
+    assert result.elites.shape == (2, 20, 4, 2)
+
+
+def test_icem_carries_the_previous_steps_elites_and_executes_the_best():
+    targets = torch.full((1, 4, 2), 0.7)
+    previous = targets[:, None].expand(1, 20, 4, 2).clone()  # last step's elites sit on the optimum
+    one_iteration = planner(**{**ICEM.__dict__, "iterations": 1, "population": 10, "elites": 5})
+    result = icem.optimize(quadratic(targets), torch.zeros(1, 4, 2), one_iteration, generators([0]), previous)
+    torch.testing.assert_close(result.best, targets)  # a carried elite was the best, and is what is executed
+
+
+def test_coloured_noise_has_unit_variance_and_correlates_in_time_with_beta():
+    def lag_one(noise):
+        return float((noise[..., 1:] * noise[..., :-1]).mean())
+    white = icem.coloured_noise(0.0, (4000,), 30, torch.Generator().manual_seed(0))
+    pink = icem.coloured_noise(1.0, (4000,), 30, torch.Generator().manual_seed(0))
+    red = icem.coloured_noise(2.0, (4000,), 30, torch.Generator().manual_seed(0))
+    for noise in (white, pink, red):
+        assert abs(float(noise.var()) - 1.0) < 0.05
+    assert abs(lag_one(white)) < 0.05 < lag_one(pink) < lag_one(red)
+    again = icem.coloured_noise(2.0, (4000,), 30, torch.Generator().manual_seed(0))
+    torch.testing.assert_close(red, again, rtol=0, atol=0)
+
+
+def test_batched_icem_equals_separate_calls():
+    targets = torch.randn(3, 4, 2, generator=torch.Generator().manual_seed(3)).clamp(-0.9, 0.9)
+    seeds = [10, 11, 12]
+    batched = icem.optimize(quadratic(targets), torch.zeros(3, 4, 2), ICEM, generators(seeds))
+    for i in range(3):
+        alone = icem.optimize(quadratic(targets[i:i + 1]), torch.zeros(1, 4, 2), ICEM, generators([seeds[i]]))
+        torch.testing.assert_close(alone.best[0], batched.best[i], rtol=0, atol=0)
+
+
+def test_icem_mpc_executes_the_best_sequence_and_carries_its_elites():
+    settings = [{"mass": 1.0, "length": 1.0}]
+    config = planner(kind="icem", horizon=10, population=30, elites=6, iterations=2)
+    mpc = MPC(true_objective_factory("pendulum", settings), config, 1)
+    mpc.reset([0])
+    env = envs.make("pendulum", settings[0], seed=0)
+    obs = torch.as_tensor(env.reset(seed=0)[0], dtype=torch.float32)[None]
+    action = mpc.act(obs, torch.zeros(1, 10, 4), torch.zeros(1, 2))
+    torch.testing.assert_close(action, mpc.plan[:, 0])  # the best sequence's first action, not the mean's
+    assert mpc.elites.shape == (1, 6, 10, 1)
+    assert (mpc.elites[:, :, -1] == 0).all()  # shifted one step on, a 0 appended
 
 
 PLANNER = planner(horizon=20, population=100, elites=20, iterations=3)
@@ -80,10 +156,12 @@ def random_action_returns(name, settings, seeds, steps):
     return returns
 
 
-def test_true_dynamics_planner_swings_the_pendulum_up():
+@pytest.mark.parametrize("config", [PLANNER, planner(kind="icem", horizon=20, population=25, elites=5, iterations=3)],
+                         ids=["cem", "icem with a quarter of the population"])
+def test_true_dynamics_planner_swings_the_pendulum_up(config):
     settings = [{"mass": 1.0, "length": 1.0}, {"mass": 0.8, "length": 0.8}]
     seeds = [0, 1]
-    planned = run_episodes("pendulum", settings, 200, MPC(true_objective_factory("pendulum", settings), PLANNER, 1),
+    planned = run_episodes("pendulum", settings, 200, MPC(true_objective_factory("pendulum", settings), config, 1),
                            seeds, 10)
     random_returns = random_action_returns("pendulum", settings, seeds, 200)
     planned_returns = [e.rewards.sum() for e in planned]

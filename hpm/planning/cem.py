@@ -18,6 +18,21 @@ from hpm.specs import CEMConfig
 Objective = Callable[[torch.Tensor], torch.Tensor]  # (N, P, H, A) -> (N, P) values to maximise
 
 
+def truncated_noise(n: int, population: int, shape: tuple[int, ...], generators: Sequence[torch.Generator],
+                    dtype: torch.dtype = torch.float32) -> torch.Tensor:
+    """Standard-normal noise truncated to [-2, 2], (n, population, *shape), problem i's from generators[i]
+    (drawn on the CPU: the same samples on any device)."""
+    noise = torch.empty((n, population) + tuple(shape), dtype=dtype)
+    for i, generator in enumerate(generators):
+        torch.nn.init.trunc_normal_(noise[i], 0.0, 1.0, -2.0, 2.0, generator=generator)
+    return noise
+
+
+def capped_variance(mean: torch.Tensor, var: torch.Tensor, lower: float, upper: float) -> torch.Tensor:
+    """The variance capped by the distance to the bounds, so that 2-std samples stay within them (PETS)."""
+    return torch.minimum(var, torch.minimum((mean - lower) / 2, (upper - mean) / 2) ** 2)
+
+
 def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
              generators: Sequence[torch.Generator], lower: float = -1.0, upper: float = 1.0) -> torch.Tensor:
     """The optimised mean action sequences (N, H, A), from initial means (N, H, A)."""
@@ -25,13 +40,9 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
     if len(generators) != n:
         raise ValueError(f"one generator per problem: {len(generators)} for {n}")
     var = torch.full_like(mean, config.init_var)
-    # drawn on the CPU from each problem's generator: the same samples on any device
-    noise = torch.empty((n, config.population) + mean.shape[1:], dtype=mean.dtype)
     for _ in range(config.iterations):
-        capped_var = torch.minimum(var, torch.minimum((mean - lower) / 2, (upper - mean) / 2) ** 2)
-        for i, generator in enumerate(generators):
-            torch.nn.init.trunc_normal_(noise[i], 0.0, 1.0, -2.0, 2.0, generator=generator)
-        samples = mean[:, None] + capped_var.sqrt()[:, None] * noise.to(mean.device)
+        noise = truncated_noise(n, config.population, mean.shape[1:], generators, mean.dtype).to(mean.device)
+        samples = mean[:, None] + capped_variance(mean, var, lower, upper).sqrt()[:, None] * noise
         values = objective(samples)
         values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
         elite_index = values.topk(config.elites, dim=1).indices
@@ -39,3 +50,8 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
         mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)
         var = config.alpha * var + (1 - config.alpha) * elites.var(1, unbiased=False)
     return mean
+
+
+def shift(sequences: torch.Tensor) -> torch.Tensor:
+    """Sequences (..., H, A) one step on: the first action dropped, 0 appended (the warm start)."""
+    return torch.cat([sequences[..., 1:, :], torch.zeros_like(sequences[..., :1, :])], dim=-2)

@@ -1,8 +1,9 @@
 """Model-predictive control of many environments at once (its episodes: hpm.interaction).
 
-Each env step: for all N envs together, build the CEM objective from the current
-observations and histories, optimise, apply the first action, shift the solution by one
-step as the next warm start.
+Each env step: for all N envs together, build the planner's objective from the current
+observations and histories, optimise (CEM, or iCEM by `planner.kind`), apply the first action
+(CEM: of the mean; iCEM: of the best sequence seen), shift the mean by one step as the next warm
+start (and iCEM's elites, which join the next step's first iteration).
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import torch
 
 from hpm import envs
 from hpm.catalog import PLANNER_BACKENDS
-from hpm.planning.cem import optimize
+from hpm.planning import icem
+from hpm.planning.cem import optimize, shift
 from hpm.planning.rollouts import ModelRollout, SimulatorRollout, TrueRollout
 from hpm.specs import CEMConfig
 
@@ -30,22 +32,27 @@ class MPC:
         self.device = torch.device(device)
         self.generators: list[torch.Generator] = []
         self.solution: torch.Tensor | None = None
-        self.plan: torch.Tensor | None = None  # the last optimised sequences (N, H, A), for diagnostics
+        self.elites: torch.Tensor | None = None  # iCEM's elites of the last step, shifted
+        self.plan: torch.Tensor | None = None  # the sequences (N, H, A) whose first actions were applied
 
     def reset(self, seeds: Sequence[int]) -> None:
         """Start N new episodes; env i's samples (CEM's and the model's) come from a generator
         seeded with seeds[i], so planning env i alone or with others gives the same actions."""
         self.generators = [torch.Generator().manual_seed(int(s)) for s in seeds]
         self.solution = torch.zeros(len(seeds), self.cem.horizon, self.act_dim, device=self.device)
+        self.elites = None
 
     def act(self, obs: torch.Tensor, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
         """The first actions (N, A), on the CPU, for observations, histories and factors on any device."""
         obs, histories, log_factors = (x.to(self.device) for x in (obs, histories, log_factors))
         objective = self.objective_factory(obs, histories, log_factors, self.generators)
-        solution = optimize(objective, self.solution, self.cem, self.generators)
-        self.plan = solution
-        self.solution = torch.cat([solution[:, 1:], torch.zeros_like(solution[:, :1])], dim=1)
-        return solution[:, 0].cpu()
+        if self.cem.kind == "icem":
+            result = icem.optimize(objective, self.solution, self.cem, self.generators, self.elites)
+            self.plan, mean, self.elites = result.best, result.mean, shift(result.elites)
+        else:
+            self.plan = mean = optimize(objective, self.solution, self.cem, self.generators)
+        self.solution = shift(mean)
+        return self.plan[:, 0].cpu()
 
 
 def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0,

@@ -116,14 +116,20 @@ properties:
   planner:
     type: object
     additionalProperties: false
-    required: [horizon, population, elites, iterations, alpha, init_var, particles, rows_per_pass, precision]
+    required: [kind, horizon, population, elites, iterations, alpha, init_var, noise_beta, population_decay,
+               keep_elites, particles, rows_per_pass, precision]
     properties:
+      kind: {description: "cem or icem (the values: hpm.specs.PLANNER_KINDS, filled in by hpm.config)"}
       horizon: {$ref: "#/$defs/positive_int"}
       population: {$ref: "#/$defs/positive_int"}
       elites: {$ref: "#/$defs/positive_int"}
       iterations: {$ref: "#/$defs/positive_int"}
       alpha: {type: number, minimum: 0, exclusiveMaximum: 1}
       init_var: {type: number, exclusiveMinimum: 0}
+      noise_beta: {description: "icem: exponent of the noise's power spectrum (0: white noise)", type: number, minimum: 0}
+      population_decay: {description: "icem: the population shrinks by this factor per iteration", type: number,
+                         minimum: 1}
+      keep_elites: {description: "icem: fraction of the elites kept", type: number, minimum: 0, maximum: 1}
       particles: {$ref: "#/$defs/positive_int"}
       rows_per_pass:
         description: bound on the rows of one model forward pass (envs are grouped); 0 for no bound

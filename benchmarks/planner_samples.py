@@ -1,0 +1,99 @@
+"""Return against samples: CEM and iCEM planning the same episodes, in the true dynamics or in a
+trained model, with the model rows (candidate sequences x particles) each spends per env step.
+
+    python benchmarks/planner_samples.py --env pendulum halfcheetah --seeds 0 1 2 \
+        [--episode-length 200] [--settings 1.0 1.5] [--horizon 30] [--model results/runs/.../model.pt] \
+        [--cem 200:50:5] [--icem 50:10:5 25:5:5] [--threads 1]
+
+A planner is population:elites:iterations at the paper's alpha and initial variance
+(config.yaml); iCEM with config.yaml's noise_beta, population_decay and keep_elites. With
+--model, planning is in that trained model (its env, 20 particles unless --particles) and the
+true dynamics are not used; without, in each setting's true dynamics (rows = candidate
+sequences). Per (env, planner): the mean return over settings and seeds with a 95% bootstrap
+interval over seeds (hpm.report.stats), the rows per env step, and that as a fraction of CEM's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import torch
+
+from hpm import envs, pipeline
+from hpm.config import DEFAULT_CONFIG, load_config
+from hpm.interaction import run_episodes
+from hpm.models.world import load_world
+from hpm.planning.icem import population_sizes
+from hpm.planning.mpc import MPC, model_objective_factory, true_objective_factory
+from hpm.report.stats import mean_and_ci
+from hpm.seeding import derive_seed
+
+
+def planner_of(text: str, kind: str, horizon: int, paper):
+    population, elites, iterations = (int(x) for x in text.split(":"))
+    return pipeline.planner_config(paper, kind=kind, horizon=horizon, population=population, elites=elites,
+                                   iterations=iterations)
+
+
+def rows_per_step(config, particles: int) -> int:
+    """Model rows one env step evaluates: every candidate of every iteration, times the particles."""
+    if config.kind == "cem":
+        return config.population * config.iterations * particles
+    kept = int(np.ceil(config.keep_elites * config.elites))
+    extra = kept * config.iterations + (1 if kept else 0)  # carried elites, and the mean at the last iteration
+    return (sum(population_sizes(config)) + extra) * particles
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", nargs="+", default=["pendulum", "halfcheetah"])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--settings", type=float, nargs="+", default=[1.0, 1.5],
+                        help="scale factors, every parameter of the env scaled alike")
+    parser.add_argument("--episode-length", type=int, default=200)
+    parser.add_argument("--horizon", type=int, default=30)
+    parser.add_argument("--cem", nargs="+", default=["200:50:5"], help="population:elites:iterations")
+    parser.add_argument("--icem", nargs="+", default=["50:10:5", "25:5:5"], help="population:elites:iterations")
+    parser.add_argument("--model", help="plan in this trained model (its env only) instead of the true dynamics")
+    parser.add_argument("--particles", type=int, default=20)
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    paper = load_config(DEFAULT_CONFIG)
+    planners = ([("cem " + p, planner_of(p, "cem", args.horizon, paper)) for p in args.cem]
+                + [("icem " + p, planner_of(p, "icem", args.horizon, paper)) for p in args.icem])
+    world = config = None
+    if args.model:
+        world, config = load_world(args.model)
+        args.env = [config.env]
+    particles = args.particles if world is not None else 1
+    print(f"{'model ' + args.model if world is not None else 'true dynamics'}; settings x{args.settings}, "
+          f"{args.episode_length}-step episodes, horizon {args.horizon}, seeds {args.seeds}; {args.threads} thread(s)")
+    print(f"{'env':>12} {'planner':>16} {'rows/step':>10} {'of cem':>7} {'return':>9} {'95% interval':>20} {'s':>6}")
+    for env in args.env:
+        settings = [{name: factor for name in envs.env_class(env).parameters} for factor in args.settings]
+        act_dim = envs.make(env, settings[0]).action_space.shape[0]
+        reference_rows = None
+        for label, cem in planners:
+            started, per_seed = time.perf_counter(), []
+            for seed in args.seeds:
+                if world is not None:
+                    factory = model_objective_factory(world, env, particles)
+                else:
+                    factory = true_objective_factory(env, settings)
+                episode_seeds = [derive_seed(seed, "planner-samples", env, i) for i in range(len(settings))]
+                episodes = run_episodes(env, settings, args.episode_length, MPC(factory, cem, act_dim), episode_seeds,
+                                        paper["model"]["history_length"])
+                per_seed.append(np.mean([e.rewards.sum() for e in episodes]))
+            rows = rows_per_step(cem, particles)
+            reference_rows = reference_rows or rows
+            stats = mean_and_ci(np.array(per_seed))
+            print(f"{env:>12} {label:>16} {rows:>10} {rows / reference_rows:>7.0%} {stats['mean']:>9.1f} "
+                  f"[{stats['ci_low']:>8.1f}, {stats['ci_high']:>8.1f}] {time.perf_counter() - started:>6.0f}",
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()

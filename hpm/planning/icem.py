@@ -1,0 +1,107 @@
+"""The improved cross-entropy method (iCEM; Pinneri et al., 2020, "Sample-efficient Cross-Entropy
+Method for Real-time Planning"), for many problems at once, as `planner.kind: icem`.
+
+Against CEM (hpm.planning.cem), whose Gaussian, variance cap and update it keeps:
+- the samples' noise is coloured: Gaussian with power spectrum 1/f^beta along the horizon, so
+  that a sampled sequence's actions are correlated in time (beta = 0: white, CEM's noise);
+- the population shrinks over the iterations, population / decay^i, never below 2 x elites;
+- the best `keep_elites` fraction of each iteration's elites joins the next iteration's
+  population, and at the first iteration of an env step the previous step's elites join,
+  shifted by one step (their last action 0, as the warm start's);
+- with elites kept, the mean joins the last iteration's population too; the best sequence seen
+  in any iteration is what is executed (CEM executes the mean).
+With beta = 0, no decay and no elites kept, its means are CEM's, draw for draw.
+docs/methods.md ("The planner") says how it is used; mbrl-lib's ICEMOptimizer is the reference
+implementation the benchmarks compare against.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import torch
+
+from hpm.planning.cem import Objective, capped_variance, truncated_noise
+from hpm.specs import CEMConfig
+
+
+def coloured_noise(beta: float, shape: tuple[int, ...], horizon: int, generator: torch.Generator) -> torch.Tensor:
+    """Standard-normal noise (*shape, horizon) whose power spectrum along the last axis is
+    1/f^beta (Timmer and Koenig, 1995): random Fourier coefficients scaled by f^(-beta/2) (the
+    lowest frequency 1/horizon standing in for f = 0), transformed back and scaled to unit
+    variance. Drawn from `generator` alone."""
+    frequencies = torch.fft.rfftfreq(horizon)
+    frequencies[0] = frequencies[1] if horizon > 1 else 1.0
+    scale = frequencies ** (-beta / 2)
+    real = torch.randn(shape + (len(frequencies),), generator=generator) * scale
+    imaginary = torch.randn(shape + (len(frequencies),), generator=generator) * scale
+    imaginary[..., 0] = 0  # the mean and (for an even horizon) the Nyquist term are real
+    if horizon % 2 == 0:
+        imaginary[..., -1] = 0
+    # the variance of each output sample, (s_0^2 + 4 sum of the inner s_f^2 + s_nyquist^2) / horizon^2:
+    # an inner coefficient appears twice (with its conjugate) and has a real and an imaginary part
+    weights = 4 * scale**2
+    weights[0] = scale[0] ** 2
+    if horizon % 2 == 0:
+        weights[-1] = scale[-1] ** 2
+    noise = torch.fft.irfft(torch.complex(real, imaginary), n=horizon)
+    return noise / torch.sqrt(weights.sum() / horizon**2)
+
+
+@dataclass
+class ICEMResult:
+    mean: torch.Tensor  # (N, H, A): the Gaussian's mean after the last iteration (the next warm start)
+    best: torch.Tensor  # (N, H, A): the best sequence seen, which is executed
+    elites: torch.Tensor  # (N, K, H, A): the last iteration's elites, best first
+
+
+def population_sizes(config: CEMConfig) -> list[int]:
+    """Samples drawn per iteration: population / decay^i, at least 2 x elites (and the population
+    itself when that is smaller), rounded up."""
+    floor = min(config.population, 2 * config.elites)
+    return [max(floor, math.ceil(config.population / config.population_decay**i)) for i in range(config.iterations)]
+
+
+def _noise(config: CEMConfig, n: int, population: int, shape: tuple[int, int],
+           generators: Sequence[torch.Generator], dtype: torch.dtype) -> torch.Tensor:
+    horizon, act_dim = shape
+    if config.noise_beta == 0:
+        return truncated_noise(n, population, shape, generators, dtype)
+    noise = torch.stack([coloured_noise(config.noise_beta, (population, act_dim), horizon, g) for g in generators])
+    return noise.transpose(-1, -2).clamp(-2.0, 2.0).to(dtype)  # (N, P, H, A), within 2 std as CEM's truncation
+
+
+def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig, generators: Sequence[torch.Generator],
+             previous_elites: torch.Tensor | None = None, lower: float = -1.0, upper: float = 1.0) -> ICEMResult:
+    """iCEM from initial means (N, H, A), with the previous env step's elites (N, K, H, A), already
+    shifted, or None at an episode's start."""
+    n = mean.shape[0]
+    if len(generators) != n:
+        raise ValueError(f"one generator per problem: {len(generators)} for {n}")
+    var = torch.full_like(mean, config.init_var)
+    keep = math.ceil(config.keep_elites * config.elites)
+    best_value = torch.full((n,), -torch.inf, device=mean.device)
+    best = mean.clone()
+    carried = previous_elites[:, :keep] if previous_elites is not None and keep else None
+    elites = None
+    sizes = population_sizes(config)
+    for i, size in enumerate(sizes):
+        noise = _noise(config, n, size, mean.shape[1:], generators, mean.dtype).to(mean.device)
+        samples = mean[:, None] + capped_variance(mean, var, lower, upper).sqrt()[:, None] * noise
+        extra = [carried] if carried is not None else []
+        if i == len(sizes) - 1 and keep:  # the mean is reused too, where elites are
+            extra.append(mean[:, None])
+        samples = torch.cat([samples, *extra], dim=1) if extra else samples
+        values = objective(samples)
+        values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
+        top_values, elite_index = values.topk(config.elites, dim=1)
+        elites = samples.gather(1, elite_index[:, :, None, None].expand((-1, -1) + mean.shape[1:]))
+        improved = top_values[:, 0] > best_value
+        best = torch.where(improved[:, None, None], elites[:, 0], best)
+        best_value = torch.where(improved, top_values[:, 0], best_value)
+        mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)
+        var = config.alpha * var + (1 - config.alpha) * elites.var(1, unbiased=False)
+        carried = elites[:, :keep] if keep else None
+    return ICEMResult(mean, best, elites)
