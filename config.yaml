@@ -78,7 +78,7 @@ threads:                # per job of the model-heavy rules (Snakemake's -j caps 
 device: auto            # train and returns: CUDA where torch sees a GPU, else the CPU (or: cpu, cuda)
 
 planner:                # CEM as in all three baselines
-  kind: cem             # cem, or icem (Pinneri et al. 2020; docs/methods.md, "The planner")
+  kind: cem             # cem, or icem (Pinneri et al. 2020; docs/methods.md, "Planner")
   horizon: 30
   population: 200
   elites: 50

@@ -11,7 +11,7 @@ Against CEM (hpm.planning.cem), whose Gaussian, variance cap and update it keeps
 - with elites kept, the mean joins the last iteration's population too; the best sequence seen
   in any iteration is what is executed (CEM executes the mean).
 With beta = 0, no decay and no elites kept, its means are CEM's, draw for draw.
-docs/methods.md ("The planner") says how it is used; mbrl-lib's ICEMOptimizer is the reference
+docs/methods.md ("Planner") says how it is used; mbrl-lib's ICEMOptimizer is the reference
 implementation the benchmarks compare against.
 """
 
