@@ -25,7 +25,7 @@ from hpm import envs, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.interaction import run_episodes
 from hpm.models.world import load_world
-from hpm.planning.icem import population_sizes
+from hpm.planning.icem import samples_per_step
 from hpm.planning.mpc import MPC, model_objective_factory, true_objective_factory
 from hpm.report.stats import mean_and_ci
 from hpm.seeding import derive_seed
@@ -41,9 +41,7 @@ def rows_per_step(config, particles: int) -> int:
     """Model rows one env step evaluates: every candidate of every iteration, times the particles."""
     if config.kind == "cem":
         return config.population * config.iterations * particles
-    kept = int(np.ceil(config.keep_elites * config.elites))
-    extra = kept * config.iterations + (1 if kept else 0)  # carried elites, and the mean at the last iteration
-    return (sum(population_sizes(config)) + extra) * particles
+    return samples_per_step(config) * particles
 
 
 def main() -> None:

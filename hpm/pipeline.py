@@ -30,6 +30,16 @@ def data_files(config: Mapping, env: str, split: str) -> list[str]:
     return [data_path(env, split, s) for s in env_settings(config, env, split)]
 
 
+# The collect splits whose random-action episodes give the returns of random actions: held-out
+# episodes in the training settings, and the test episodes (hpm.evaluation.summary).
+RANDOM_RETURN_SPLITS = ("heldout", "test")
+
+
+def random_action_data(config: Mapping) -> list[str]:
+    """The data files the report reads the returns of random actions from, every env."""
+    return [path for env in config["envs"] for split in RANDOM_RETURN_SPLITS for path in data_files(config, env, split)]
+
+
 def method_entry(config: Mapping, method: str) -> dict[str, Any]:
     """The method table's entry: kind and options (without `envs`, which only the workflow reads)."""
     entry = dict(config["method_table"][method])

@@ -72,6 +72,7 @@ def test_icem_finds_the_optimum_of_a_known_objective_with_a_shrinking_population
     assert (quadratic(targets)(result.best[:, None]) > -0.005).all()  # the maximum is 0
     # 200, 160, 128, ... never below 2 x 20, plus 6 kept elites from the second iteration on and the mean at the last
     assert counted[:3] == [200, 160 + 6, 128 + 6] and counted[-1] == 40 + 6 + 1
+    assert sum(counted) == icem.samples_per_step(ICEM) - 6  # the first step carries no elites into iteration 0
     assert icem.population_sizes(ICEM) == [max(40, -(-200 // 1.25**i)) for i in range(20)]
     assert result.elites.shape == (2, 20, 4, 2)
 

@@ -16,6 +16,7 @@ import pandas as pd
 
 from hpm import artifacts
 from hpm.data.episodes import Episodes
+from hpm.pipeline import RANDOM_RETURN_SPLITS
 from hpm.settings import SPLIT_FACTORS, setting_id
 
 
@@ -35,7 +36,7 @@ def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Every returns.csv of an env plus the random-action returns of its held-out and test data."""
     results_dir = Path(results_dir)
     tables = [pd.read_csv(p) for p in sorted(results_dir.glob(artifacts.pattern(artifacts.RETURNS, env=env)))]
-    files = [Episodes.load(p) for split in ("heldout", "test") for p in
+    files = [Episodes.load(p) for split in RANDOM_RETURN_SPLITS for p in
              sorted(results_dir.glob(artifacts.pattern(artifacts.DATA, env=env, split=split)))]
     if not tables or not files:
         raise FileNotFoundError(f"no returns.csv or test data for {env!r} under {results_dir}")

@@ -43,13 +43,21 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
     for _ in range(config.iterations):
         noise = truncated_noise(n, config.population, mean.shape[1:], generators, mean.dtype).to(mean.device)
         samples = mean[:, None] + capped_variance(mean, var, lower, upper).sqrt()[:, None] * noise
-        values = objective(samples)
-        values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
-        elite_index = values.topk(config.elites, dim=1).indices
-        elites = samples.gather(1, elite_index[:, :, None, None].expand((-1, -1) + mean.shape[1:]))
-        mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)
-        var = config.alpha * var + (1 - config.alpha) * elites.var(1, unbiased=False)
+        _, _, mean, var = update(samples, objective(samples), mean, var, config)
     return mean
+
+
+def update(samples: torch.Tensor, values: torch.Tensor, mean: torch.Tensor, var: torch.Tensor,
+           config: CEMConfig) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """One CEM update from samples (N, P, H, A) and their values (N, P; NaN ranks last): the
+    elites' values (N, K) and the elites (N, K, H, A), best first, and the smoothed mean and
+    variance (CEM's and iCEM's)."""
+    values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
+    elite_values, elite_index = values.topk(config.elites, dim=1)
+    elites = samples.gather(1, elite_index[:, :, None, None].expand((-1, -1) + mean.shape[1:]))
+    mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)
+    var = config.alpha * var + (1 - config.alpha) * elites.var(1, unbiased=False)
+    return elite_values, elites, mean, var
 
 
 def shift(sequences: torch.Tensor) -> torch.Tensor:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import torch
 
-from hpm.planning.cem import Objective, capped_variance, truncated_noise
+from hpm.planning.cem import Objective, capped_variance, truncated_noise, update
 from hpm.specs import CEMConfig
 
 
@@ -64,6 +64,14 @@ def population_sizes(config: CEMConfig) -> list[int]:
     return [max(floor, math.ceil(config.population / config.population_decay**i)) for i in range(config.iterations)]
 
 
+def samples_per_step(config: CEMConfig) -> int:
+    """Candidate sequences one env step evaluates once an episode is under way: every iteration's
+    population, the elites carried into each iteration (from the previous step into the first),
+    and the mean added at the last iteration where elites are carried."""
+    keep = math.ceil(config.keep_elites * config.elites)
+    return sum(population_sizes(config)) + keep * config.iterations + (1 if keep else 0)
+
+
 def _noise(config: CEMConfig, n: int, population: int, shape: tuple[int, int],
            generators: Sequence[torch.Generator], dtype: torch.dtype) -> torch.Tensor:
     horizon, act_dim = shape
@@ -94,14 +102,9 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig, genera
         if i == len(sizes) - 1 and keep:  # the mean is reused too, where elites are
             extra.append(mean[:, None])
         samples = torch.cat([samples, *extra], dim=1) if extra else samples
-        values = objective(samples)
-        values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
-        top_values, elite_index = values.topk(config.elites, dim=1)
-        elites = samples.gather(1, elite_index[:, :, None, None].expand((-1, -1) + mean.shape[1:]))
+        top_values, elites, mean, var = update(samples, objective(samples), mean, var, config)
         improved = top_values[:, 0] > best_value
         best = torch.where(improved[:, None, None], elites[:, 0], best)
         best_value = torch.where(improved, top_values[:, 0], best_value)
-        mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)
-        var = config.alpha * var + (1 - config.alpha) * elites.var(1, unbiased=False)
         carried = elites[:, :keep] if keep else None
     return ICEMResult(mean, best, elites)

@@ -214,11 +214,17 @@ def _combined(verdicts: list[str]) -> str:
     return FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
 
 
+def _gap_text(row: pd.Series) -> str:
+    """A returns row's gap closed as a percentage with its interval ("" without references)."""
+    if not np.isfinite(row["gap_closed"]):
+        return ""
+    interval = f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]" if np.isfinite(row["gap_ci_low"]) else ""
+    return f"{row['gap_closed']:.0%}{interval}"
+
+
 def _returns_evidence(row: pd.Series) -> str:
-    gap = "" if not np.isfinite(row["gap_closed"]) else (
-        f", gap closed {row['gap_closed']:.0%}" + (f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]"
-                                                   if np.isfinite(row["gap_ci_low"]) else ""))
-    return f"{row.name[-1]} {_interval(row, 'mean', 1)}{gap}"
+    gap = _gap_text(row)
+    return f"{row.name[-1]} {_interval(row, 'mean', 1)}" + (f", gap closed {gap}" if gap else "")
 
 
 def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]) -> tuple[str, str] | None:
@@ -310,13 +316,7 @@ def returns_markdown(table: pd.DataFrame) -> pd.DataFrame:
     shown = table[["env", "method", "split"]].copy()
     shown["mean"] = _with_interval(table, "mean", "ci_low", "ci_high", 1)
     shown[["seeds", "iqm", "settings"]] = table[["seeds", "iqm", "settings"]]
-
-    def gap(row):
-        if not np.isfinite(row["gap_closed"]):
-            return ""
-        interval = f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]" if np.isfinite(row["gap_ci_low"]) else ""
-        return f"{row['gap_closed']:.0%}{interval}"
-    shown["gap_closed"] = table.apply(gap, axis=1)
+    shown["gap_closed"] = [_gap_text(row) for _, row in table.iterrows()]
     return shown
 
 

@@ -6,12 +6,7 @@ rule report:
         clustering=lambda w: pipeline.run_files(config, artifacts.CLUSTERING),
         pca=lambda w: pipeline.run_files(config, artifacts.PCA),
         logs=lambda w: pipeline.run_files(config, artifacts.TRAINING_LOG),
-        random=lambda w: [
-            p
-            for env in config["envs"]
-            for split in ("heldout", "test")
-            for p in pipeline.data_files(config, env, split)
-        ],
+        random=lambda w: pipeline.random_action_data(config),
     output:
         tables=[
             (
