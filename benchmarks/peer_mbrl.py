@@ -95,9 +95,9 @@ def theirs(env, obs: np.ndarray, obs_dim: int, act_dim: int):
         member, target_is_delta=True, normalize=True, learned_rewards=False,
         obs_process_fn=lambda o: np.concatenate([o, np.broadcast_to(context, o.shape[:-1] + context.shape)], -1)
         if isinstance(o, np.ndarray) else torch.cat([o, o.new_zeros(o.shape[:-1] + (CONTEXT_DIM,))], -1))
-    reward = envs.env_class(ENV).reward
+    reward = envs.env_class(ENV).planning_reward
 
-    def reward_fn(action, next_obs):  # mbrl's signature; ours also takes the previous state
+    def reward_fn(action, next_obs):  # mbrl's signature: the next state only, which is all ours reads
         return reward(next_obs, action, next_obs)[:, None]
 
     model_env = mbrl.models.ModelEnv(env, model, lambda a, o: torch.zeros(len(o), 1, dtype=torch.bool), reward_fn,

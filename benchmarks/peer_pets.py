@@ -73,7 +73,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
     env.reset(seed=seed)
     env.action_space.seed(seed)
     act_dim = env.action_space.shape[0]
-    reward = envs.env_class(env_name).reward
+    reward = envs.env_class(env_name).planning_reward
     batch = args.episode_length * args.episodes_per_iteration
     cfg = omegaconf.OmegaConf.create({
         "seed": seed, "device": "cpu", "debug_mode": False,
@@ -106,7 +106,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
         },
     })
 
-    def reward_fn(action, next_obs):  # mbrl-lib's signature: no previous state (see the docstring)
+    def reward_fn(action, next_obs):  # mbrl-lib's signature: the next state only, which is all ours reads
         return reward(next_obs, action, next_obs)[:, None]
 
     def no_termination(action, next_obs):

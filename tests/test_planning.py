@@ -172,6 +172,25 @@ def test_true_dynamics_planner_swings_the_pendulum_up(config):
     assert all(e.next_observations[-1, 0] > 0.95 for e in planned)
 
 
+def test_pendulum_planner_sees_the_state_its_last_action_leads_to():
+    """Pendulum-v1 charges a step's cost on the state before it: summed as is, a horizon-1 plan
+    would only weigh the torque and pick 0. The planner's reward (docs/environments.md) charges the
+    next state, so from just right of upright it pushes back (negative torque)."""
+    settings = [{"mass": 1.0, "length": 1.0}]
+    obs = torch.tensor([[np.cos(0.3), np.sin(0.3), 0.0]])
+    objective = true_objective_factory("pendulum", settings)(obs, None, None, None)
+    candidates = torch.tensor([-1.0, 0.0, 1.0]).reshape(1, 3, 1, 1)
+    planned = objective(candidates)[0]
+    assert planned.argmax() == 0 and planned[0] > planned[1] > planned[2]
+    cls = envs.env_class("pendulum")
+    next_obs = cls.true_step(obs.expand(3, 3), candidates[0, :, 0], {"mass": 1.0, "length": 1.0})
+    exact = cls.reward(obs.expand(3, 3), candidates[0, :, 0], next_obs)
+    assert exact.argmax() == 1  # the exact one-step return prefers no torque
+    # over a horizon the two differ by the first state's cost (the same for every plan) and the last state's
+    torch.testing.assert_close(planned - exact, cls.reward(next_obs, candidates[0, :, 0] * 0, next_obs)
+                               - cls.reward(obs, torch.zeros(1, 1), obs))
+
+
 MUJOCO_ENVS = ["halfcheetah", "hopper", "swimmer", "ant", "slim_humanoid"]
 
 

@@ -159,3 +159,10 @@ class PerturbedEnv(gymnasium.Env):
     @staticmethod
     def reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
+
+    @classmethod
+    def planning_reward(cls, obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+        """What the planner sums over its horizon: the reward, where it is charged on the state a
+        step leads to (every locomotion env). An env whose reward charges the state before the
+        step overrides this, or the horizon's last state would never count (docs/environments.md)."""
+        return cls.reward(obs, action, next_obs)

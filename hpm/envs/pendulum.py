@@ -55,6 +55,13 @@ class PendulumEnv(PerturbedEnv):
         return -(theta**2 + 0.1 * obs[..., 2] ** 2 + 0.001 * torque**2)
 
     @staticmethod
+    def planning_reward(obs, action, next_obs):
+        # The cost charged on the state the step leads to: summed over a horizon, this is the exact
+        # return less the first state's cost (the same for every plan) plus the last state's,
+        # which the exact return never sees (docs/environments.md, "The planner's reward").
+        return PendulumEnv.reward(next_obs, action, next_obs)
+
+    @staticmethod
     def true_step(obs, action, factors):
         """Pendulum-v1's step in torch, batched: the true simulator for `true_dynamics` planning.
 

@@ -58,7 +58,7 @@ class MPC:
 def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0,
                             dtype: torch.dtype = torch.float32) -> ObjectiveFactory:
     """The CEM objective in the learned model, its MLP in `dtype` (hpm.precision)."""
-    reward_fn = envs.env_class(env_name).reward
+    reward_fn = envs.env_class(env_name).planning_reward
     rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass, dtype)
 
     def factory(obs, histories, log_factors, generators):
@@ -90,7 +90,8 @@ def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> O
     envs' own simulators (batched `mujoco.rollout`, on as many threads as torch uses)."""
     cls = envs.env_class(env_name)
     if hasattr(cls, "true_step"):
-        rollout = TrueRollout(cls.true_step, cls.reward, settings)
+        rollout = TrueRollout(cls.true_step, cls.planning_reward, settings)
     else:
-        rollout = SimulatorRollout([envs.make(env_name, s) for s in settings], cls.reward, torch.get_num_threads())
+        simulators = [envs.make(env_name, s) for s in settings]
+        rollout = SimulatorRollout(simulators, cls.planning_reward, torch.get_num_threads())
     return lambda obs, histories, log_factors, generators: (lambda actions: rollout.returns(obs, actions))
