@@ -97,6 +97,6 @@ planner:                # CEM as in all three baselines
 
 evaluation:
   episodes_per_setting: 10        # MPC episodes per setting (the baselines: 10)
-  return_splits: [test, train]    # settings that get return episodes
+  return_splits: [test, heldout]  # settings that get return episodes (heldout: the training settings)
   prediction_horizons: [1, 5, 10, 20]
   embedding_stride: 5             # z of every 5th held-out step is clustered

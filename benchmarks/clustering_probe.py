@@ -63,7 +63,7 @@ def main() -> None:
     losses = loop.fit(world, optimizer, data, config, np.random.default_rng(args.seed))
     seconds = time.perf_counter() - started
     embeddings = evaluate_embeddings(args.env, args.kind, args.seed, world.eval(),
-                                     {"train": split_files["heldout"], "test": split_files["test"]},
+                                     {"heldout": split_files["heldout"], "test": split_files["test"]},
                                      config.history_length, stride=5)
     scores, _ = evaluate_clustering(embeddings)
     print(f"{args.env} {args.kind} {options} epochs={args.epochs}: fit {seconds:.1f} s, "

@@ -19,6 +19,9 @@ import numpy as np
 import torch
 
 import hpm.envs as envs
+from hpm.config import DEFAULT_CONFIG, load_config
+
+EPISODE_LENGTHS = load_config(DEFAULT_CONFIG)["episode_length"]  # the paper's
 
 
 def steps_per_second(env, actions, episode_length) -> float:
@@ -47,7 +50,7 @@ def main() -> None:
     for name in envs.ENV_NAMES:
         cls = envs.env_class(name)
         ours = envs.make(name, {p: 1.0 for p in cls.parameters})
-        length = ours.episode_length
+        length = EPISODE_LENGTHS[name]
         gym_id = getattr(cls, "gym_id", "Pendulum-v1")
         kwargs = getattr(cls, "gym_kwargs", {})
         bare = gymnasium.make(gym_id, max_episode_steps=length, **kwargs)

@@ -10,6 +10,9 @@ stage does (the paper's config.yaml with the model size given), times `--fit-epo
 over that data (4,400 transitions by default) after a warm-up epoch, and prints seconds per
 step, the steps of one epoch over `--transitions` transitions (the train stage's sampler:
 transitions / batch), and the fit time of `--iterations` x `--epochs` epochs at that volume.
+Per method also the matmul FLOPs of one step, forward and backward (hpm.training.cost: torch's
+FlopCounterMode over the warm-up epoch), the rate they run at, and that rate as a fraction of a
+float32 2048^2 matmul on the same threads in the same run (planner_throughput.matmul_rate).
 The MPC episodes a training run also collects are not in these figures
 (benchmarks/planner_throughput.py times the planner).
 """
@@ -22,12 +25,14 @@ import time
 
 import numpy as np
 import torch
+from planner_throughput import matmul_rate  # beside this script
 
 from hpm import pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.transitions import TransitionSet
 from hpm.interaction import collect_random_episodes
 from hpm.training import loop
+from hpm.training.cost import fit_step_flops
 
 
 def main() -> None:
@@ -61,7 +66,10 @@ def main() -> None:
     print(f"{args.env}, threads {args.threads}, model {args.layers} x {args.hidden}, "
           f"batch {paper['training']['batch_size']}, {args.transitions} transitions per epoch, "
           f"{args.iterations} x {args.epochs} epochs")
-    print(f"{'method':>8} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8}")
+    reference = matmul_rate(2048, dtype=torch.float32)
+    print(f"float32 matmul 2048^2: {reference / 1e9:.1f} GFLOP/s on {args.threads} thread(s)")
+    print(f"{'method':>8} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8} {'GFLOP/step':>11} "
+          f"{'GFLOP/s':>8} {'of matmul':>10}")
     for method in args.methods:
         config = pipeline.train_config(paper, args.env, method, 0,
                                        dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
@@ -71,14 +79,15 @@ def main() -> None:
         sampler = loop.SegmentSampler(data, config, world.dynamics.ensemble_size)
         steps_per_epoch = max(1, args.transitions // (sampler.trajectories_per_batch * sampler.per_trajectory
                                                       * sampler.segment_length))
-        loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=1), np.random.default_rng(0))  # warm-up
+        flops = fit_step_flops(world, optimizer, data, config, np.random.default_rng(0))  # and the warm-up epoch
         started = time.perf_counter()
         loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=args.fit_epochs), np.random.default_rng(1),
                  iteration=1)
         per_step = (time.perf_counter() - started) / (sampler.steps_per_epoch * args.fit_epochs)
         fit_seconds = per_step * steps_per_epoch * args.epochs * args.iterations
+        rate = flops / per_step
         print(f"{method:>8} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
-              f"{fit_seconds:>8.0f}")
+              f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%}")
 
 
 if __name__ == "__main__":

@@ -39,8 +39,8 @@ from hpm import envs, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.transitions import TransitionSet
 from hpm.evaluation.prediction import prediction_errors
-from hpm.interaction import collect_random_episodes, run_episodes
-from hpm.planning.mpc import MPC, model_objective_factory, true_objective_factory
+from hpm.interaction import collect_random_episodes, make_envs, run_episodes
+from hpm.planning.mpc import MPC, ModelObjectiveFactory, true_objective_factory
 from hpm.planning.rollouts import ModelRollout
 from hpm.seeding import derive_seed
 from hpm.training import loop
@@ -134,8 +134,8 @@ def main() -> None:
         started = time.perf_counter()
         seeds = [derive_seed(0, "diagnostics-reference", i) for i in range(len(settings))]
         mpc = MPC(true_objective_factory(args.env, settings), planner, initial[0].actions.shape[1])
-        true_returns = [e.rewards.sum() for e in run_episodes(args.env, settings, args.episode_length, mpc, seeds,
-                                                                config.history_length)]
+        true_returns = [e.rewards.sum() for e in run_episodes(make_envs(args.env, settings, args.episode_length), mpc,
+                                                                seeds, config.history_length)]
         random_returns = [e.rewards.sum() for e in heldout]
         print(f"reference: true dynamics {np.mean(true_returns):.1f} (per setting {np.round(true_returns, 1)}), "
               f"random actions {np.mean(random_returns):.1f}; {time.perf_counter() - started:.0f} s")
@@ -154,9 +154,9 @@ def main() -> None:
             rng = np.random.default_rng(derive_seed(0, "diagnostics", args.env, args.seed, iteration))
             chosen = [settings[i] for i in rng.integers(len(settings), size=args.episodes_per_iteration)]
             seeds = [int(s) for s in rng.integers(2**31, size=len(chosen))]
-            policy = RecordingPolicy(MPC(model_objective_factory(world, args.env, args.particles), planner, act_dim),
+            policy = RecordingPolicy(MPC(ModelObjectiveFactory(world, args.env, args.particles), planner, act_dim),
                                      world, rollout)
-            new = run_episodes(args.env, chosen, args.episode_length, policy, seeds, config.history_length)
+            new = run_episodes(make_envs(args.env, chosen, args.episode_length), policy, seeds, config.history_length)
             row["return"] = float(np.mean([e.rewards.sum() for e in new]))
             row["err1"], row["err10"] = state_errors(world, new, config.history_length)
             row["rand1"], row["rand10"] = state_errors(world, heldout, config.history_length)

@@ -27,7 +27,7 @@ from planner_throughput import matmul_rate
 from hpm import envs, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.methods import Dims
-from hpm.models.world import WorldModel
+from hpm.world import WorldModel
 
 CONTEXT_DIM, HISTORY_LENGTH = 10, 10  # the paper's z and history (K) sizes
 

@@ -5,7 +5,7 @@ core learns as fast as the library a user would pick instead.
     python benchmarks/peer_pets.py --env pendulum halfcheetah --seeds 0 1 2 [--iterations 9] \
         [--episodes-per-iteration 5] [--random-episodes 1] [--epochs 50] [--episode-length 200] \
         [--hidden 128 --layers 3] [--horizon 15 --population 60 --elites 12 --cem-iterations 3 \
-        --particles 5] [--systems ours mbrl-lib] [--out peer_pets.csv]
+        --particles 5] [--systems ours mbrl-lib] [--same-initial-states] [--out peer_pets.csv]
 
 Both: `--random-episodes` random-action episodes in the env at factor 1.0, then `--iterations`
 rounds of (fit the model on all data for `--epochs` epochs at batch 256 per member, then plan
@@ -30,6 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import gymnasium
 import pandas as pd
 import torch
 from learning_diagnostics import add_model_and_planner_arguments, planner_of  # beside this script
@@ -47,15 +48,39 @@ def unit_setting(env: str) -> dict[str, float]:
     return {name: 1.0 for name in envs.env_class(env).parameters}
 
 
-def ours(env: str, seed: int, args) -> list[float]:
-    """This project's vanilla in the unit setting: hpm.training.loop.train, as the train stage runs it."""
+def our_config(env: str, seed: int, args):
+    """The training run of this project's side: vanilla in the unit setting."""
     paper = load_config(DEFAULT_CONFIG)
-    planner = planner_of(args, paper)
-    config = pipeline.train_config(
+    return pipeline.train_config(
         paper, env, "vanilla", seed, episode_length=args.episode_length, train_settings=[unit_setting(env)],
         iterations=args.iterations + 1, epochs=args.epochs, episodes_per_iteration=args.episodes_per_iteration,
-        batch_size=BATCH, planner=planner, particles=args.particles,
+        batch_size=BATCH, planner=planner_of(args, paper), particles=args.particles,
         dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
+
+
+def episode_seeds(env: str, seed: int, args) -> list[int]:
+    """The reset seeds of our run's MPC episodes, round by round (hpm.training.loop.mpc_episodes)."""
+    config = our_config(env, seed, args)
+    return [s for iteration in range(1, config.iterations) for s in loop.mpc_episodes(config, iteration)[1]]
+
+
+class ReplayedResets(gymnasium.Wrapper):
+    """Each unseeded reset takes the next of `seeds`: mbrl-lib's loop resets its env without a
+    seed, and this gives its episodes, round by round, the initial states of ours."""
+
+    def __init__(self, env, seeds):
+        super().__init__(env)
+        self.seeds = list(seeds)
+
+    def reset(self, *, seed=None, options=None):
+        if seed is None and self.seeds:
+            seed = self.seeds.pop(0)
+        return self.env.reset(seed=seed, options=options)
+
+
+def ours(env: str, seed: int, args) -> list[float]:
+    """This project's vanilla in the unit setting: hpm.training.loop.train, as the train stage runs it."""
+    config = our_config(env, seed, args)
     initial = [collect_random_episodes(env, "train", unit_setting(env), args.random_episodes, args.episode_length,
                                        seed)]
     with tempfile.TemporaryDirectory() as run_dir:
@@ -72,6 +97,8 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
     env = envs.make(env_name, unit_setting(env_name), episode_length=args.episode_length)
     env.reset(seed=seed)
     env.action_space.seed(seed)
+    if args.same_initial_states:  # the random episode from the run's seed, then our rounds' states
+        env = ReplayedResets(env, [seed] + episode_seeds(env_name, seed, args))
     act_dim = env.action_space.shape[0]
     reward = envs.env_class(env_name).planning_reward
     batch = args.episode_length * args.episodes_per_iteration
@@ -125,6 +152,8 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--systems", nargs="+", default=["ours", "mbrl-lib"], choices=["ours", "mbrl-lib"])
     parser.add_argument("--episode-length", type=int, default=200)
+    parser.add_argument("--same-initial-states", action="store_true",
+                        help="mbrl-lib's episodes start where ours do (same reset seeds, round by round)")
     parser.add_argument("--random-episodes", type=int, default=1)
     parser.add_argument("--iterations", type=int, default=9, help="rounds of fit + MPC episodes")
     parser.add_argument("--episodes-per-iteration", type=int, default=5)

@@ -23,12 +23,12 @@ import torch
 
 from hpm import envs, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
-from hpm.interaction import run_episodes
-from hpm.models.world import load_world
+from hpm.interaction import make_envs, run_episodes
 from hpm.planning.icem import samples_per_step
-from hpm.planning.mpc import MPC, model_objective_factory, true_objective_factory
+from hpm.planning.mpc import MPC, ModelObjectiveFactory, true_objective_factory
 from hpm.report.stats import mean_and_ci
 from hpm.seeding import derive_seed
+from hpm.world import load_world
 
 
 def planner_of(text: str, kind: str, horizon: int, paper):
@@ -72,17 +72,18 @@ def main() -> None:
     print(f"{'env':>12} {'planner':>16} {'rows/step':>10} {'of cem':>7} {'return':>9} {'95% interval':>20} {'s':>6}")
     for env in args.env:
         settings = [{name: factor for name in envs.env_class(env).parameters} for factor in args.settings]
-        act_dim = envs.make(env, settings[0]).action_space.shape[0]
+        batch = make_envs(env, settings, args.episode_length)
+        act_dim = batch[0].action_space.shape[0]
         reference_rows = None
         for label, cem in planners:
             started, per_seed = time.perf_counter(), []
             for seed in args.seeds:
                 if world is not None:
-                    factory = model_objective_factory(world, env, particles)
+                    factory = ModelObjectiveFactory(world, env, particles)
                 else:
                     factory = true_objective_factory(env, settings)
                 episode_seeds = [derive_seed(seed, "planner-samples", env, i) for i in range(len(settings))]
-                episodes = run_episodes(env, settings, args.episode_length, MPC(factory, cem, act_dim), episode_seeds,
+                episodes = run_episodes(batch, MPC(factory, cem, act_dim), episode_seeds,
                                         paper["model"]["history_length"])
                 per_seed.append(np.mean([e.rewards.sum() for e in episodes]))
             rows = rows_per_step(cem, particles)

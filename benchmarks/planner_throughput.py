@@ -26,8 +26,8 @@ from hpm import envs, pipeline, precision
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.device import resolve_device
 from hpm.methods import Dims
-from hpm.models.world import WorldModel
-from hpm.planning.mpc import MPC, model_objective_factory
+from hpm.planning.mpc import MPC, ModelObjectiveFactory
+from hpm.world import WorldModel
 
 
 def synchronize(device: torch.device) -> None:
@@ -122,7 +122,7 @@ def measure(args, device: torch.device, dtype: torch.dtype) -> None:
             model_time[0] += time.perf_counter() - start
             return out
 
-        factory = model_objective_factory(world, args.env, particles, args.rows_per_pass, dtype)
+        factory = ModelObjectiveFactory(world, args.env, particles, args.rows_per_pass, dtype)
         planning = factory.rollout.dynamics  # the model the planner calls (a bfloat16 copy, or the model itself)
         forward = planning.predict_next
         planning.predict_next = timed

@@ -23,6 +23,8 @@ MODEL = f"{RUN_DIR}/{MODEL_FILE}"
 TRAINING_LOG = f"{RUN_DIR}/{TRAINING_LOG_FILE}"
 EVAL_DIR = f"{RESULTS}/eval/{RUN_KEY}"
 RETURNS = f"{EVAL_DIR}/returns.csv"
+# The returns of uniform random actions in an env's held-out and test data (the gap's lower end).
+RANDOM_RETURNS = f"{RESULTS}/eval/{{env}}/random_actions.csv"
 PREDICTION = f"{EVAL_DIR}/prediction.csv"
 EMBEDDINGS = f"{EVAL_DIR}/embeddings.csv"
 CLUSTERING = f"{EVAL_DIR}/clustering.csv"
@@ -45,7 +47,8 @@ REPORT_TABLES: dict[str, tuple[str, ...]] = {
     "prediction": ("csv", "md"),
     "claims": ("csv", "md", "shown.csv"),
 }
-# The report's figures other than the PCA figure of each env (results/figures/<name>.{png,pdf}).
+# The report's figures other than the PCA figure of each env (results/figures/<name>.<format>),
+# and their formats: the first is the one Snakemake's HTML report shows.
 REPORT_FIGURES = ("returns", "ablations", "prediction", "learning_curves")
 FIGURE_FORMATS = ("png", "pdf")
 
@@ -54,9 +57,10 @@ def pca_figure(env: str) -> str:
     return f"pca_{env}"
 
 
-def report_figures(envs) -> list[str]:
-    """Every figure's name: one PCA figure per env given (Figure 3), then the rest."""
-    return [pca_figure(env) for env in envs] + list(REPORT_FIGURES)
+def report_figures(envs) -> dict[str, str]:
+    """Every figure's name -> its caption (workflow/report/<caption>.rst): one PCA figure per env
+    given (Figure 3), then the rest."""
+    return {pca_figure(env): "pca" for env in envs} | {name: name for name in REPORT_FIGURES}
 
 
 def job_log(stage: str, key: str) -> str:

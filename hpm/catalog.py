@@ -24,11 +24,16 @@ ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
 }
 ENV_NAMES = tuple(ENV_PARAMETERS)
 
+
+def check_env_name(env: str) -> str:
+    """`env` if it is one of ENV_NAMES; a KeyError naming the known envs if not."""
+    if env not in ENV_PARAMETERS:
+        raise KeyError(f"unknown env {env!r}; known envs: {', '.join(ENV_NAMES)}")
+    return env
+
+
 def env_parameters(env: str) -> tuple[str, ...]:
-    try:
-        return ENV_PARAMETERS[env]
-    except KeyError:
-        raise KeyError(f"unknown env {env!r}; known envs: {', '.join(ENV_NAMES)}") from None
+    return ENV_PARAMETERS[check_env_name(env)]
 
 
 # What the planner rolls candidate actions out in (hpm.planning.mpc.objective_factory): a learned
@@ -56,11 +61,27 @@ class MethodKind:
 _ENCODER = {"context_dim": 10, "encoder_hidden": [256, 128, 64]}
 _CADM = {**_ENCODER, "backward_weight": 0.5}
 
+# In the order tables and figures list them.
 KINDS: dict[str, MethodKind] = {
     "vanilla": MethodKind(has_embedding=False),
     "oracle": MethodKind(),
-    "context": MethodKind(options=_ENCODER),
     "true_dynamics": MethodKind(planner="simulator", has_embedding=False),
+    "context": MethodKind(options=_ENCODER),
+    "tmcl": MethodKind(options={
+        **_ENCODER,
+        "heads": 3,
+        "warmup_iterations": 3,  # iterations in which every head learns every segment
+    }),
+    "cadm": MethodKind(options=_CADM),
+    "ria": MethodKind(options={
+        **_CADM,
+        "relation_hidden": [],          # RIA's head: one linear layer on [z_m, z_r]
+        "tau": 0.6,
+        "relation_weight": 1.0,
+        "intervention_weight": 1.0,
+        "relation_samples": 64,         # z per step in the pairwise terms (direct effect: M x N rows, with gradients)
+        "intervention_samples": 32,
+    }),
     "hpm": MethodKind(options={
         **_ENCODER,
         "relation_hidden": [64],        # the relational head h: an MLP on [z, c] (section 4.1)
@@ -72,21 +93,6 @@ KINDS: dict[str, MethodKind] = {
         "relation_samples": 128,        # z per step in the relational terms
         "intervention_samples": 32,     # (s, a) pairs the direct effect averages over
         "similarity_refresh": 1,        # steps between recomputations of the prototypes' similarities
-    }),
-    "ria": MethodKind(options={
-        **_CADM,
-        "relation_hidden": [],          # RIA's head: one linear layer on [z_m, z_r]
-        "tau": 0.6,
-        "relation_weight": 1.0,
-        "intervention_weight": 1.0,
-        "relation_samples": 64,         # z per step in the pairwise terms (direct effect: M x N rows, with gradients)
-        "intervention_samples": 32,
-    }),
-    "cadm": MethodKind(options=_CADM),
-    "tmcl": MethodKind(options={
-        **_ENCODER,
-        "heads": 3,
-        "warmup_iterations": 3,  # iterations in which every head learns every segment
     }),
 }
 
@@ -117,6 +123,10 @@ OPTION_TYPES: dict[str, dict[str, Any]] = {
     "warmup_iterations": {"description": "tmcl: iterations that train every head", "type": "integer", "minimum": 0},
 }
 
+
+# The label of uniform random actions' returns in the returns tables and figures (not a method
+# kind: the collect stage's random-action episodes, the lower end of the gap closed).
+RANDOM = "random"
 
 # The method-table entries the paper compares (Table 3, Figure 3), in its tables' order.
 PAPER_METHODS = ("tmcl", "cadm", "ria", "hpm")

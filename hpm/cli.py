@@ -45,8 +45,8 @@ def _returns(args: argparse.Namespace) -> None:
 
     from hpm.device import resolve_device
     from hpm.evaluation.returns import evaluate_returns
-    from hpm.models.world import load_world
     from hpm.specs import CEMConfig
+    from hpm.world import load_world
 
     torch.set_num_threads(args.threads)
     spec = json.loads(args.spec)
@@ -64,6 +64,13 @@ def _returns(args: argparse.Namespace) -> None:
     _write_csv(table, args.out)
 
 
+def _random_returns(args: argparse.Namespace) -> None:
+    from hpm.data.episodes import Episodes
+    from hpm.evaluation.returns import random_action_returns
+
+    _write_csv(random_action_returns([Episodes.load(p) for p in args.data]), args.out)
+
+
 def _planner_dtype(args: argparse.Namespace, device):
     """The planner's dtype from --precision on `device`, said in the job's log."""
     from hpm.precision import precision_name, resolve_precision
@@ -78,11 +85,12 @@ def _model_on_heldout_data(args: argparse.Namespace):
     import torch
 
     from hpm.data.episodes import Episodes
-    from hpm.models.world import load_world
+    from hpm.world import load_world
 
     torch.set_num_threads(args.threads)
     world, config = load_world(args.model, args.fingerprint)
-    splits = {"train": [Episodes.load(p) for p in args.train_data], "test": [Episodes.load(p) for p in args.test_data]}
+    splits = {"heldout": [Episodes.load(p) for p in args.heldout_data],
+              "test": [Episodes.load(p) for p in args.test_data]}
     return world, config, splits
 
 
@@ -120,21 +128,16 @@ def _clustering(args: argparse.Namespace) -> None:
 def _report(args: argparse.Namespace) -> None:
     import pandas as pd
 
-    from hpm.data.episodes import Episodes
-    from hpm.evaluation.summary import random_action_returns
     from hpm.report import figures, tables
+    from hpm.report.build import write_report
 
-    returns = tables.load_csvs(args.returns)
-    if args.random_data:
-        returns = pd.concat([returns, random_action_returns([Episodes.load(p) for p in args.random_data])],
-                            ignore_index=True)
-    prediction = tables.load_csvs(args.prediction)
-    scores = tables.load_csvs(args.clustering) if args.clustering else tables.no_scores()  # no method with a z
-    ablations = json.loads(args.ablations)
-    returns_summary, prediction_summary = tables.write_all_tables(returns, prediction, scores, ablations, args.tables)
-    pca = tables.load_csvs(args.pca) if args.pca else pd.DataFrame()
-    figures.write_all_figures(tables.test_returns(returns_summary), prediction_summary, pca,
-                              figures.read_logs(args.logs), args.envs, ablations, args.figures)
+    write_report(
+        returns=tables.load_csvs(args.returns),  # the methods' and the random actions' (artifacts.RANDOM_RETURNS)
+        prediction=tables.load_csvs(args.prediction),
+        scores=tables.load_csvs(args.clustering) if args.clustering else tables.no_scores(),  # no method with a z
+        pca=tables.load_csvs(args.pca) if args.pca else pd.DataFrame(),
+        logs=figures.read_logs(args.logs), envs=args.envs, ablations=json.loads(args.ablations),
+        tables_dir=args.tables, figures_dir=args.figures)
     print(f"wrote tables to {args.tables} and figures to {args.figures}")
 
 
@@ -164,7 +167,7 @@ def _model_on_heldout_data_stage(stages, name: str, help_text: str, run) -> argp
     stage = stages.add_parser(name, help=help_text)
     stage.add_argument("--model", required=True)
     stage.add_argument("--fingerprint", help="refuse a model whose training config has another fingerprint")
-    stage.add_argument("--train-data", nargs="+", required=True, help="held-out data in training settings")
+    stage.add_argument("--heldout-data", nargs="+", required=True, help="held-out episodes of the training settings")
     stage.add_argument("--test-data", nargs="+", required=True, help="data in test settings")
     stage.add_argument("--out", required=True)
     stage.add_argument("--threads", type=int, default=1)
@@ -190,19 +193,24 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--data", nargs="+", required=True, help="the training split's data files")
     train.add_argument("--run-dir", required=True)
     train.add_argument("--threads", type=int, default=1)
-    train.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
-    train.add_argument("--precision", default="float32", help=PRECISION_HELP)
+    train.add_argument("--device", required=True, help="auto, cpu or cuda (config key 'device')")
+    train.add_argument("--precision", required=True, help=PRECISION_HELP)
     train.set_defaults(run=_train)
 
     returns = stages.add_parser("returns", help="MPC episodes in the evaluation settings")
     returns.add_argument("--spec", required=True, help="JSON of evaluate_returns' arguments")
     returns.add_argument("--model", help="trained model.pt; omit to plan in the true dynamics")
     returns.add_argument("--fingerprint", help="refuse a model whose training config has another fingerprint")
-    returns.add_argument("--device", default="cpu", help="auto, cpu or cuda (config key 'device')")
-    returns.add_argument("--precision", default="float32", help=PRECISION_HELP)
+    returns.add_argument("--device", required=True, help="auto, cpu or cuda (config key 'device')")
+    returns.add_argument("--precision", required=True, help=PRECISION_HELP)
     returns.add_argument("--out", required=True)
     returns.add_argument("--threads", type=int, default=1)
     returns.set_defaults(run=_returns)
+
+    random_returns = stages.add_parser("random-returns", help="the returns of the random-action episodes of data files")
+    random_returns.add_argument("--data", nargs="+", required=True, help="held-out and test data of one env")
+    random_returns.add_argument("--out", required=True)
+    random_returns.set_defaults(run=_random_returns)
 
     prediction = _model_on_heldout_data_stage(stages, "prediction", "prediction error on held-out data", _prediction)
     prediction.add_argument("--horizons", nargs="+", type=int, required=True)
@@ -223,8 +231,6 @@ def build_parser() -> argparse.ArgumentParser:
         # clustering and pca: none where no method run has a z (vanilla, oracle, true_dynamics alone)
         report.add_argument(f"--{name}", nargs="*" if name in ("clustering", "pca") else "+", required=True,
                             help=f"every run's {what}")
-    report.add_argument("--random-data", nargs="*", default=[],
-                        help="held-out and test data: the returns of random actions in the training and test settings")
     report.add_argument("--envs", nargs="*", default=[], help="envs that get a PCA figure (each needs embeddings)")
     report.add_argument("--ablations", default='{"top_k": {}, "similarity": {}}',
                         help="Figure 5's variants as JSON, option -> value -> method (hpm.pipeline.ablation_variants)")

@@ -7,6 +7,7 @@ words the first violation as ``config key 'settings.factors.test': [] should be 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -14,8 +15,7 @@ from typing import Any
 import jsonschema
 import yaml
 
-from hpm import catalog, precision
-from hpm.specs import PLANNER_KINDS
+from hpm import catalog, precision, specs
 
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "config.yaml"  # the paper's protocol
@@ -35,7 +35,7 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
     with open(schema_path) as handle:
         schema = yaml.safe_load(handle)
     defs = schema["$defs"]
-    schema["properties"]["planner"]["properties"]["kind"]["enum"] = list(PLANNER_KINDS)
+    schema["properties"]["planner"]["properties"]["kind"]["enum"] = list(specs.PLANNER_KINDS)
     defs["env_name"] = {"enum": list(catalog.ENV_NAMES)}
     defs["per_env_positive_int"] = {
         "type": "object", "additionalProperties": False, "required": list(catalog.ENV_NAMES),
@@ -57,6 +57,25 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
                   for name, kind in catalog.KINDS.items()],
     }
     return schema
+
+
+def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
+    """A method's options against its kind's block of the schema (types, bounds, unknown
+    options): the check a config's method_table gets, for a model built in code."""
+    error = jsonschema.exceptions.best_match(_method_entry_validator().iter_errors({"kind": kind, **options}))
+    if error is None:
+        return
+    if error.validator == "additionalProperties":
+        unknown = sorted(set(options) - set(catalog.method_kind(kind).options))
+        raise ValueError(f"method kind {kind!r} has no option(s) {', '.join(unknown)}; "
+                         f"its options: {', '.join(catalog.KINDS[kind].options) or 'none'}")
+    raise ValueError(f"method kind {kind!r} option '{_key(error.absolute_path)}': {error.message}")
+
+
+@functools.cache
+def _method_entry_validator() -> jsonschema.Draft202012Validator:
+    defs = config_schema()["$defs"]
+    return jsonschema.Draft202012Validator({"$defs": defs, "$ref": "#/$defs/method_entry"})
 
 
 def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT_SCHEMA) -> None:
@@ -88,16 +107,16 @@ def _check_relations(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
     planner, model = config["planner"], config["model"]
-    if planner["elites"] > planner["population"]:
-        raise ConfigError(f"invalid config: config key 'planner.elites': {planner['elites']} exceeds "
-                          f"planner.population {planner['population']}")
+    problem = specs.elites_problem(planner["elites"], planner["population"])
+    if problem:
+        raise ConfigError(f"invalid config: config key 'planner.elites': {problem}")
     try:
         precision.check_precision_config(planner["precision"], config["device"])
     except ValueError as error:
         raise ConfigError(f"invalid config: {error}") from None
-    if planner["particles"] % model["ensemble_size"]:
-        raise ConfigError(f"invalid config: config key 'planner.particles': {planner['particles']} is not a multiple "
-                          f"of model.ensemble_size {model['ensemble_size']}")
+    problem = specs.particles_problem(planner["particles"], model["ensemble_size"])
+    if problem:
+        raise ConfigError(f"invalid config: config key 'planner.particles': {problem}")
 
 
 def load_config(*paths: str | Path) -> dict[str, Any]:

@@ -16,14 +16,24 @@ import torch
 
 from hpm import envs
 from hpm.data.episodes import ARRAY_FIELDS, Episodes
+from hpm.envs import PerturbedEnv
 from hpm.seeding import derive_seed
 from hpm.settings import setting_id
 
 
-def run_episodes(env_name: str, settings: Sequence[Mapping[str, float]], episode_length: int, policy,
-                 seeds: Sequence[int], history_length: int, split: str = "mpc") -> list[Episodes]:
-    """One closed-loop episode per setting, all envs advanced together; env i reset with seeds[i]."""
-    batch = [envs.make(env_name, s, episode_length=episode_length) for s in settings]
+def make_envs(env_name: str, settings: Sequence[Mapping[str, float]], episode_length: int) -> list[PerturbedEnv]:
+    """One env per setting, each ending its episodes after `episode_length` steps: built once
+    per job (or iteration), read for its action size, and run by run_episodes."""
+    return [envs.make(env_name, s, episode_length=episode_length) for s in settings]
+
+
+def run_episodes(batch: Sequence[PerturbedEnv], policy, seeds: Sequence[int], history_length: int,
+                 split: str = "mpc") -> list[Episodes]:
+    """One closed-loop episode in each env of `batch` (make_envs), all advanced together; env i
+    reset with seeds[i]."""
+    env_name, episode_length = batch[0].name, batch[0].episode_length
+    if episode_length is None:
+        raise ValueError(f"{env_name}: run_episodes needs envs with an episode length (make_envs)")
     n = len(batch)
     obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(batch, seeds, strict=True)])
     obs_dim, act_dim = obs.shape[1], batch[0].action_space.shape[0]
@@ -44,8 +54,6 @@ def run_episodes(env_name: str, settings: Sequence[Mapping[str, float]], episode
         obs = next_obs
     if not all(s[3] for s in steps):  # every env's own time limit ends the episode here
         raise RuntimeError(f"{env_name}: an episode did not end after {episode_length} steps")
-    for env in batch:
-        env.close()
     return [
         Episodes(env=env_name, split=split, setting=env.setting, seed=int(seed),
                  observations=record["obs"][i], actions=record["act"][i], rewards=record["rew"][i],
@@ -79,13 +87,13 @@ def collect_random_episodes(env_name: str, split: str, setting: dict[str, float]
         raise ValueError(f"num_episodes must be > 0, got {num_episodes}")
     seed = derive_seed(base_seed, "collect", env_name, split, setting_id(setting))
     rng = np.random.default_rng(seed)
-    act_dim = envs.make(env_name, setting, episode_length=episode_length).action_space.shape[0]
+    batch = make_envs(env_name, [setting] * num_episodes, episode_length)
+    act_dim = batch[0].action_space.shape[0]
     reset_seeds, actions = [], []
     for _ in range(num_episodes):  # per episode: its reset seed, then its actions
         reset_seeds.append(int(rng.integers(2**31)))
         actions.append(rng.uniform(-1.0, 1.0, size=(episode_length, act_dim)))
-    episodes = run_episodes(env_name, [setting] * num_episodes, episode_length, RandomPolicy(np.stack(actions)),
-                            reset_seeds, history_length=1, split=split)
+    episodes = run_episodes(batch, RandomPolicy(np.stack(actions)), reset_seeds, history_length=1, split=split)
     columns = {name: np.concatenate([getattr(e, name) for e in episodes]) for name in ARRAY_FIELDS}
     columns["episode"] = np.repeat(np.arange(num_episodes, dtype=np.int64), episode_length)
     return Episodes(env=env_name, split=split, setting=episodes[0].setting, seed=seed, **columns)

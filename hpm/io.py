@@ -1,4 +1,5 @@
-"""Atomic writes: an artifact either exists complete or not at all."""
+"""Atomic writes (an artifact either exists complete or not at all), and torch files: model
+files and training checkpoints."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+import torch
 
 
 @contextlib.contextmanager
@@ -31,6 +34,23 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
+
+
+def cpu_state(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A state dict detached and on the CPU, as it is saved."""
+    return {k: v.detach().cpu() for k, v in state.items()}
+
+
+def save_torch(state, path: str | os.PathLike) -> None:
+    """torch.save, atomically, and the same bytes for the same state: given a path, torch names
+    the archive's folder after the (temporary, random) file name; given a file, "archive"."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        torch.save(state, handle)
+
+
+def load_torch(path: str | os.PathLike):
+    """A file save_torch wrote, onto the CPU (it holds configs as well as tensors)."""
+    return torch.load(path, map_location="cpu", weights_only=False)
 
 
 def _remove_stale_temporaries(path: Path) -> None:

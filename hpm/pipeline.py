@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from hpm import artifacts, catalog
-from hpm.settings import SPLIT_FACTORS, setting_id, settings_of
+from hpm.settings import EVALUATION_SPLITS, SPLIT_FACTORS, setting_id, settings_of
 from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 
 DATA_SPLITS = tuple(SPLIT_FACTORS)
@@ -30,14 +30,15 @@ def data_files(config: Mapping, env: str, split: str) -> list[str]:
     return [data_path(env, split, s) for s in env_settings(config, env, split)]
 
 
-# The collect splits whose random-action episodes give the returns of random actions: held-out
-# episodes in the training settings, and the test episodes (hpm.evaluation.summary).
-RANDOM_RETURN_SPLITS = ("heldout", "test")
+def random_action_data(config: Mapping, env: str) -> list[str]:
+    """The data files whose random-action episodes give an env's returns of random actions: its
+    held-out episodes of the training settings and its test episodes."""
+    return [path for split in EVALUATION_SPLITS for path in data_files(config, env, split)]
 
 
-def random_action_data(config: Mapping) -> list[str]:
-    """The data files the report reads the returns of random actions from, every env."""
-    return [path for env in config["envs"] for split in RANDOM_RETURN_SPLITS for path in data_files(config, env, split)]
+def random_returns_files(config: Mapping) -> list[str]:
+    """Every env's returns of random actions (artifacts.RANDOM_RETURNS), which the report reads."""
+    return [artifacts.fill(artifacts.RANDOM_RETURNS, env=env) for env in config["envs"]]
 
 
 def method_entry(config: Mapping, method: str) -> dict[str, Any]:
@@ -106,10 +107,6 @@ def ablation_variants(config: Mapping) -> dict[str, dict[str, str]]:
 
 def run_dir(env: str, method: str, seed: int) -> str:
     return artifacts.fill(artifacts.RUN_DIR, env=env, method=method, seed=seed)
-
-
-def eval_dir(env: str, method: str, seed: int) -> str:
-    return artifacts.fill(artifacts.EVAL_DIR, env=env, method=method, seed=seed)
 
 
 def run_file(template: str, env: str, method: str, seed: int) -> str:

@@ -8,14 +8,8 @@ from __future__ import annotations
 
 import hashlib
 
-import numpy as np
-
 
 def derive_seed(base_seed: int, *parts: object) -> int:
     """A 63-bit seed that depends on `base_seed` and on the string form of every part."""
     digest = hashlib.sha256(repr((int(base_seed),) + tuple(str(p) for p in parts)).encode()).digest()
     return int.from_bytes(digest[:8], "little") >> 1
-
-
-def generator(base_seed: int, *parts: object) -> np.random.Generator:
-    return np.random.default_rng(derive_seed(base_seed, *parts))

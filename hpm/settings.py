@@ -50,9 +50,12 @@ def combine_factors(
     raise ValueError(f"unknown combine mode {combine!r}; expected one of {COMBINE_MODES}")
 
 
-# Which factor list each data split draws its settings from: `heldout` is fresh data in the
-# training settings, never trained on (for the prediction-error evaluation).
+# Which factor list each data split draws its settings from: `train` is the data trained on,
+# `heldout` fresh episodes of the training settings, never trained on, `test` the unseen settings.
 SPLIT_FACTORS = {"train": "train", "heldout": "train", "test": "test"}
+# The splits every evaluation output and table reports on (returns, prediction errors, z and
+# its clustering): never the data trained on.
+EVALUATION_SPLITS = ("heldout", "test")
 
 
 def settings_of(config: Mapping, parameters: Sequence[str], split: str) -> list[dict[str, float]]:

@@ -32,6 +32,21 @@ class DynamicsConfig:
 
 
 PLANNER_KINDS = ("cem", "icem")  # CEM as the baselines plan; iCEM (hpm.planning.icem)
+def elites_problem(elites: int, population: int) -> str | None:
+    """What is wrong with a planner's elites for its population (None: nothing); the config's
+    check and CEMConfig's both ask this."""
+    if elites < 1:
+        return f"{elites} is not a positive number of elites"
+    return None if elites <= population else f"{elites} exceeds planner.population {population}"
+
+
+def particles_problem(particles: int, ensemble_size: int) -> str | None:
+    """Each particle follows one member (particle r: member r mod E), so every member carries as
+    many; the config's check and the model rollout's both ask this."""
+    return None if particles % ensemble_size == 0 else (
+        f"{particles} is not a multiple of model.ensemble_size {ensemble_size}")
+
+
 ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
 
 
@@ -54,8 +69,9 @@ class CEMConfig:
     def __post_init__(self):
         if self.kind not in PLANNER_KINDS:
             raise ValueError(f"planner: kind {self.kind!r} is not one of {', '.join(PLANNER_KINDS)}")
-        if not 0 < self.elites <= self.population:
-            raise ValueError(f"planner: need 0 < elites <= population, got {self.elites} and {self.population}")
+        problem = elites_problem(self.elites, self.population)
+        if problem:
+            raise ValueError(f"planner.elites: {problem}")
 
     def identity(self) -> dict[str, Any]:
         """What the planner computes with: every field, but for CEM neither its kind nor iCEM's

@@ -13,20 +13,20 @@ from hpm import catalog, envs
 from hpm.config import config_schema, load_config, validate_config
 from hpm.device import DEVICE_CHOICES
 from hpm.envs.pendulum import PendulumEnv
-from hpm.methods import METHOD_KINDS
+from hpm.methods import METHOD_CLASSES
 from hpm.methods.reference import Oracle
 from hpm.precision import PRECISION_CHOICES
 
 
 def test_every_kind_has_a_class_with_the_catalogs_traits():
     # every kind that plans in a learned model has a class; true_dynamics plans in the simulator, and has none
-    assert set(METHOD_KINDS) == {kind for kind, declared in catalog.KINDS.items() if declared.learns_model}
-    assert catalog.KINDS["true_dynamics"].planner == "simulator" and "true_dynamics" not in METHOD_KINDS
-    assert [kind for kind, cls in METHOD_KINDS.items() if cls.kind != kind] == []
-    assert not METHOD_KINDS["vanilla"].has_embedding
-    assert METHOD_KINDS["ria"].defaults["backward_weight"] == 0.5  # RIA builds on CaDM's options
+    assert set(METHOD_CLASSES) == {kind for kind, declared in catalog.KINDS.items() if declared.learns_model}
+    assert catalog.KINDS["true_dynamics"].planner == "simulator" and "true_dynamics" not in METHOD_CLASSES
+    assert [kind for kind, cls in METHOD_CLASSES.items() if cls.kind != kind] == []
+    assert not METHOD_CLASSES["vanilla"].has_embedding
+    assert METHOD_CLASSES["ria"].defaults["backward_weight"] == 0.5  # RIA builds on CaDM's options
     with pytest.raises(TypeError):
-        METHOD_KINDS["hpm"].defaults["top_k"] = 5  # shared by every model of the kind: read-only
+        METHOD_CLASSES["hpm"].defaults["top_k"] = 5  # shared by every model of the kind: read-only
 
 
 def test_class_bodies_cannot_contradict_the_catalog():
@@ -45,7 +45,7 @@ def test_env_classes_take_their_parameters_from_the_catalog():
     for name, cls in envs.ENVS.items():
         assert cls.parameters == catalog.ENV_PARAMETERS[name]
         # true_dynamics plans in every env: a torch step, or the MuJoCo simulator batched
-        assert hasattr(cls, "true_step") != hasattr(cls, "simulator_states"), name
+        assert (cls.true_step is not None) != hasattr(cls, "simulator_states"), name
 
 
 def enums(node):
@@ -97,4 +97,4 @@ def test_workflow_parses_and_plans_without_torch(tmp_path):
         (blockers / f"{module}.py").write_text(f"raise ImportError('the workflow parse imported {module}')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(blockers), *sys.path])}
     result = snakemake(tmp_path / "run", "-n", "-j2", "all", env=env)
-    assert re.search(r"^total\s+147$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned
+    assert re.search(r"^total\s+153$", result.stdout, re.MULTILINE)  # every job of the smoke preset was planned

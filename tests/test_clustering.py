@@ -10,7 +10,7 @@ from hpm.evaluation.clustering import SCORE_COLUMNS, cluster_scores, episode_mea
 from hpm.evaluation.embeddings import evaluate_embeddings
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import WorldModel
+from hpm.world import WorldModel
 
 
 def synthetic(perfect: bool, clusters=4, per_cluster=50, dim=6, seed=0):
@@ -42,7 +42,7 @@ def test_two_merged_clusters_score_in_between():
 
 def test_clustering_table_per_split_and_pca():
     parts = []
-    for split, perfect in (("train", True), ("test", False)):
+    for split, perfect in (("heldout", True), ("test", False)):
         z, labels = synthetic(perfect, seed=1)
         table = pd.DataFrame(z, columns=[f"z{i}" for i in range(z.shape[1])])
         table.insert(0, "env", "pendulum"), table.insert(1, "method", "hpm"), table.insert(2, "seed", 3)
@@ -51,9 +51,9 @@ def test_clustering_table_per_split_and_pca():
         parts.append(table)
     scores, pca = evaluate_clustering(pd.concat(parts, ignore_index=True))
     scores = scores.set_index("split")
-    assert scores.loc["train", "ari"] == pytest.approx(1.0)
+    assert scores.loc["heldout", "ari"] == pytest.approx(1.0)
     assert abs(scores.loc["test", "ari"]) < 0.05
-    assert scores.loc["train", "settings"] == 4 and scores.loc["train", "points"] == 200
+    assert scores.loc["heldout", "settings"] == 4 and scores.loc["heldout", "points"] == 200
     assert list(pca.columns[-2:]) == ["pc1", "pc2"] and len(pca) == 400
     assert (pca["seed"] == 3).all()
     # PCA keeps the variance order, and a 1-D z gets pc2 = 0
@@ -88,7 +88,7 @@ def test_oracle_embeddings_on_held_out_episodes_cluster_perfectly(tmp_path):
 
 def test_clustering_cli_writes_both_tables(tmp_path):
     z, labels = synthetic(True)
-    table = pd.DataFrame({"env": "pendulum", "method": "hpm", "seed": 0, "split": "train", "setting": labels,
+    table = pd.DataFrame({"env": "pendulum", "method": "hpm", "seed": 0, "split": "heldout", "setting": labels,
                           "trajectory": 0, "timestep": 0, "z0": z[:, 0], "z1": z[:, 1]})
     table.to_csv(tmp_path / "embeddings.csv", index=False)
     assert main(["clustering", "--embeddings", str(tmp_path / "embeddings.csv"), "--out", str(tmp_path / "c.csv"),
@@ -97,7 +97,7 @@ def test_clustering_cli_writes_both_tables(tmp_path):
     assert len(pd.read_csv(tmp_path / "p.csv")) == len(table)
 
 
-def embedding_table(z, labels, trajectories, split="train"):
+def embedding_table(z, labels, trajectories, split="heldout"):
     table = pd.DataFrame(z, columns=[f"z{i}" for i in range(z.shape[1])])
     for position, (key, value) in enumerate({"env": "pendulum", "method": "hpm", "seed": 0, "split": split,
                                              "setting": labels, "trajectory": trajectories,
@@ -166,5 +166,5 @@ def test_one_episode_per_setting_gives_no_episode_scores():
 
 def test_an_unknown_split_is_named():
     z, labels = synthetic(perfect=True)
-    with pytest.raises(ValueError, match="unknown split\\(s\\) 'heldout' \\(known: train, test\\)"):
-        evaluate_clustering(embedding_table(z, labels, np.zeros(len(z), dtype=int), split="heldout"))
+    with pytest.raises(ValueError, match="unknown split\\(s\\) 'train' \\(known: heldout, test\\)"):
+        evaluate_clustering(embedding_table(z, labels, np.zeros(len(z), dtype=int), split="train"))

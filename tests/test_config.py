@@ -97,3 +97,17 @@ def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):
     overlay.write_text(yaml.safe_dump({"collect": {"episodes_per_settings": {"train": 1}}}))
     with pytest.raises(ConfigError, match="config key 'collect'.*'episodes_per_settings' was unexpected"):
         load_config(repo / "config.yaml", overlay)
+
+
+def test_the_schemas_enums_are_the_codes_names():
+    """The schema file states these enums for a reader; the code that acts on them is the other
+    copy, so the two are tied here."""
+    from hpm.config import config_schema
+    from hpm.device import DEVICE_CHOICES
+    from hpm.models.networks import ACTIVATIONS
+    from hpm.settings import COMBINE_MODES
+
+    properties = config_schema()["properties"]
+    assert properties["model"]["properties"]["activation"]["enum"] == list(ACTIVATIONS)
+    assert properties["settings"]["properties"]["combine"]["enum"] == list(COMBINE_MODES)
+    assert properties["device"]["enum"] == list(DEVICE_CHOICES)

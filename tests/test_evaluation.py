@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hpm.evaluation.summary import random_action_returns
+from hpm.evaluation.returns import random_action_returns
 from hpm.interaction import collect_random_episodes
 from hpm.report.tables import returns_table
 
@@ -19,7 +19,7 @@ def test_summary_means_spread_and_gap():
         rows("random", 0, [-1000, -1200])
         + rows("true_dynamics", 0, [-200, -200]) + rows("true_dynamics", 1, [-200, -200])
         + rows("oracle", 0, [-400, -600]) + rows("oracle", 1, [-300, -300])   # seed means -500, -300
-        + rows("oracle", 0, [0, 0], split="train")                            # a row of its own
+        + rows("oracle", 0, [0, 0], split="heldout")                            # a row of its own
     )
     summary = returns_table(table).set_index(["split", "method"]).loc["test"]  # the report's, which hpm summary prints
     assert summary.loc["oracle", "mean"] == -400
@@ -34,7 +34,7 @@ def test_random_action_returns_sum_each_episode():
     table = random_action_returns([data])
     assert list(table["episode"]) == [0, 1] and set(table["method"]) == {"random"} and set(table["split"]) == {"test"}
     heldout = collect_random_episodes("pendulum", "heldout", {"mass": 1.0, "length": 1.0}, 1, 30, 0)
-    assert set(random_action_returns([heldout])["split"]) == {"train"}  # the returns' name of the training settings
+    assert set(random_action_returns([heldout])["split"]) == {"heldout"}  # held-out episodes, training settings
     np.testing.assert_allclose(table["return"], [data.rewards[:30].sum(), data.rewards[30:].sum()])
 
 

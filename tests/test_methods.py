@@ -20,7 +20,7 @@ from hpm.methods import Batch, Dims
 from hpm.methods.hpm import environment_prototypes
 from hpm.methods.relational import direct_effect_distance, relational_loss, similarity
 from hpm.models.dynamics import DynamicsModel
-from hpm.models.world import WorldModel
+from hpm.world import WorldModel
 from tests.test_models_and_training import tiny_config
 
 OBS, ACT, K = 3, 1, 4
@@ -348,6 +348,16 @@ def test_tmcl_plans_with_the_head_that_fits_the_history():
 def test_unknown_method_option_is_refused_by_name():
     with pytest.raises(ValueError, match="has no option.*top_kk"):
         WorldModel(DIMS, "hpm", {"top_kk": 2}, SMALL)
+
+
+@pytest.mark.parametrize("kind, options, named", [
+    ("hpm", {"similarity": "cosine"}, "option 'similarity'.*is not one of"),
+    ("tmcl", {"heads": 1}, "option 'heads'.*less than the minimum"),
+    ("cadm", {"encoder_hidden": []}, "option 'encoder_hidden'"),
+])
+def test_a_model_built_in_code_gets_the_config_schemas_option_checks(kind, options, named):
+    with pytest.raises(ValueError, match=f"method kind '{kind}' {named}"):
+        WorldModel(DIMS, kind, options, SMALL)
 
 
 def test_hpm_prototypes_cover_every_trajectory_of_the_run(tmp_path):

@@ -22,8 +22,8 @@ from hpm.device import resolve_device
 from hpm.evaluation.returns import evaluate_returns
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import ModelFileError, WorldModel, load_world, save_world
 from hpm.training.loop import TrainingError, train
+from hpm.world import ModelFileError, WorldModel, load_world, save_world
 
 
 def linear_system_episodes(rng, a_matrix, b_matrix, episodes=20, steps=50):
@@ -64,6 +64,27 @@ def test_model_recovers_a_known_linear_system(probabilistic):
     predicted = world.dynamics.predict_next(expand(s), expand(a), expand(s[:, :0])).mean(0)
     relative = ((predicted - truth) ** 2).mean() / ((truth - s) ** 2).mean()
     assert relative < 0.02, f"relative squared error {relative:.4f}"
+
+
+def test_a_fit_steps_flops_match_a_hand_count():
+    """Vanilla: one ensemble MLP pass forward; backward the weight gradient of every layer and
+    the input gradient of every layer but the first (its input needs none)."""
+    from hpm.training.cost import fit_step_flops
+
+    rng = np.random.default_rng(0)
+    data = TransitionSet.from_episodes(linear_system_episodes(rng, np.eye(3) * 0.9, np.ones((3, 2)) * 0.1, 4, 40),
+                                       history_length=3)
+    config = training(method="vanilla", method_kind="vanilla", seed=0, base_seed=0, episode_length=40,
+                      train_settings=[{"mass": 1.0, "length": 1.0}], batch_size=40,
+                      dynamics=dynamics(hidden=16, layers=2, ensemble_size=3, probabilistic=True))
+    world = WorldModel(Dims(3, 2, 2, 3), "vanilla", {}, config.dynamics)
+    sampler = loop.SegmentSampler(data, config, 3)
+    rows = sampler.trajectories_per_batch * sampler.per_trajectory * sampler.segment_length  # per member
+    sizes = [3 + 2, 16, 16, 2 * 3]  # (s, a) -> mean and log-variance of the delta
+    layer = [2 * 3 * rows * a * b for a, b in zip(sizes[:-1], sizes[1:], strict=True)]
+    hand = sum(layer) + sum(layer) + sum(layer[1:])  # forward, weight gradients, input gradients
+    optimizer = torch.optim.Adam(world.parameters(), lr=1e-3)
+    assert fit_step_flops(world, optimizer, data, config, np.random.default_rng(0)) == hand
 
 
 def tiny_config(**overrides):
@@ -175,7 +196,8 @@ def write_data(initial_data, folder):
 
 def train_args(config, data_paths, run_dir):
     """`python -m hpm train`'s arguments for a config, its data files and a run folder."""
-    return ["train", "--spec", json.dumps(dataclasses.asdict(config)), "--data", *data_paths, "--run-dir", str(run_dir)]
+    return ["train", "--spec", json.dumps(dataclasses.asdict(config)), "--data", *data_paths, "--run-dir", str(run_dir),
+            "--device", "cpu", "--precision", "float32"]
 
 
 def train_command(config, data_paths, run_dir):
@@ -238,7 +260,7 @@ def test_evaluation_refuses_a_model_from_another_config(tmp_path, initial_data, 
     assert load_world(model, tiny_config(iterations=1).fingerprint())[1] == tiny_config(iterations=1)
     data = write_data(initial_data, tmp_path)
     out = tmp_path / "prediction.csv"
-    code = cli.main(["prediction", "--model", str(model), "--fingerprint", expected, "--train-data", data[0],
+    code = cli.main(["prediction", "--model", str(model), "--fingerprint", expected, "--heldout-data", data[0],
                      "--test-data", data[1], "--horizons", "1", "--out", str(out)])
     assert code == 2 and "trained with another config" in capsys.readouterr().err
     assert model.exists() and not out.exists()  # the model is kept; nothing half-written

@@ -35,14 +35,14 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     listed = {line.split("\t")[0] for line in result.stdout.splitlines()[1:] if line.startswith("results/data/")}
     assert listed == expected
     dry = snakemake(tmp_path, "-n", "all")
-    assert f"collect          {len(expected)}" in dry.stdout
+    assert re.search(rf"^collect\s+{len(expected)}$", dry.stdout, re.MULTILINE)
     # 6 learned methods x 2 envs and 2 x 4 envs train and predict, plus hpm_k1 (pendulum) and
     # hpm_euclidean (pendulum, halfcheetah); true_dynamics plans in all 6 envs; all but vanilla
-    # are clustered
-    assert "train            23" in dry.stdout and "prediction       23" in dry.stdout
-    assert "returns          29" in dry.stdout
-    assert "embeddings       17" in dry.stdout and "clustering       17" in dry.stdout
-    assert re.search(r"^report\s+1$", dry.stdout, re.MULTILINE)
+    # are clustered; the random-action returns are one job per env
+    planned = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout, re.MULTILINE))
+    assert planned["train"] == planned["prediction"] == "23" and planned["returns"] == "29"
+    assert planned["embeddings"] == planned["clustering"] == "17" and planned["random_returns"] == "6"
+    assert planned["report"] == "1"
     assert not (tmp_path / "results").exists()
 
 
@@ -92,7 +92,7 @@ def test_smoke_run_clusters_every_learned_context(smoke_run):
     clustered = {(env, m) for env, m in scores.groupby(["env", "method"]).groups}
     _, config = expected_data_files()
     assert clustered == learned_runs(config, clustered=True) | VARIANTS
-    assert set(scores["split"]) == {"train", "test"} and (scores["settings"] == 2).all()
+    assert set(scores["split"]) == {"heldout", "test"} and (scores["settings"] == 2).all()
     assert list(scores.columns[-len(SCORE_COLUMNS):]) == list(SCORE_COLUMNS)
     assert scores[list(SCORE_COLUMNS)].notna().all().all() and (scores["episodes"] == 4).all()  # 2 settings x 2
     # the oracle's z is the true setting: perfect clusters

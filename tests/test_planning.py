@@ -6,7 +6,7 @@ import torch
 from paper_config import dynamics, planner
 
 from hpm import envs
-from hpm.interaction import run_episodes
+from hpm.interaction import make_envs, run_episodes
 from hpm.planning import icem
 from hpm.planning.cem import optimize
 from hpm.planning.mpc import MPC, true_objective_factory
@@ -126,10 +126,10 @@ PLANNER = planner(horizon=20, population=100, elites=20, iterations=3)
 def test_batched_mpc_episodes_equal_separate_ones():
     settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}]
     seeds = [5, 6]
-    together = run_episodes("pendulum", settings, 15, MPC(true_objective_factory("pendulum", settings), PLANNER, 1),
-                            seeds, 10)
+    together = run_episodes(make_envs("pendulum", settings, 15),
+                            MPC(true_objective_factory("pendulum", settings), PLANNER, 1), seeds, 10)
     for i in range(2):
-        alone = run_episodes("pendulum", settings[i:i + 1], 15,
+        alone = run_episodes(make_envs("pendulum", settings[i:i + 1], 15),
                              MPC(true_objective_factory("pendulum", settings[i:i + 1]), PLANNER, 1), seeds[i:i + 1], 10)
         np.testing.assert_allclose(alone[0].actions, together[i].actions, atol=1e-6)
 
@@ -162,8 +162,8 @@ def random_action_returns(name, settings, seeds, steps):
 def test_true_dynamics_planner_swings_the_pendulum_up(config):
     settings = [{"mass": 1.0, "length": 1.0}, {"mass": 0.8, "length": 0.8}]
     seeds = [0, 1]
-    planned = run_episodes("pendulum", settings, 200, MPC(true_objective_factory("pendulum", settings), config, 1),
-                           seeds, 10)
+    planned = run_episodes(make_envs("pendulum", settings, 200),
+                           MPC(true_objective_factory("pendulum", settings), config, 1), seeds, 10)
     random_returns = random_action_returns("pendulum", settings, seeds, 200)
     planned_returns = [e.rewards.sum() for e in planned]
     assert np.mean(random_returns) < -900  # hanging and flailing
@@ -255,7 +255,7 @@ def test_true_dynamics_planner_runs_the_halfcheetah_forward():
     settings = [{"mass": 1.0, "damping": 1.0}, {"mass": 1.5, "damping": 0.5}]
     seeds = [0, 1]
     cem = planner(horizon=10, population=50, elites=10, iterations=3)
-    planned = run_episodes("halfcheetah", settings, 30,
+    planned = run_episodes(make_envs("halfcheetah", settings, 30),
                            MPC(true_objective_factory("halfcheetah", settings), cem, 6), seeds, 10)
     random_returns = random_action_returns("halfcheetah", settings, seeds, 30)
     planned_returns = [e.rewards.sum() for e in planned]
@@ -265,7 +265,7 @@ def test_true_dynamics_planner_runs_the_halfcheetah_forward():
 
 def untrained_world(obs_dim, act_dim):
     from hpm.methods import Dims
-    from hpm.models.world import WorldModel
+    from hpm.world import WorldModel
 
     torch.manual_seed(0)
     return WorldModel(Dims(obs_dim, act_dim, 2, 10), "context", {"context_dim": 4},
@@ -277,7 +277,7 @@ def test_batched_model_planning_equals_separate(rows_per_pass):
     # The model samples from its Gaussian heads; env i's noise comes from its own generator,
     # so planning it alone or beside others gives the same actions (rows_per_pass=1: one env
     # per forward pass; 0: all envs in one pass, equal up to float rounding of larger matmuls).
-    from hpm.planning.mpc import model_objective_factory
+    from hpm.planning.mpc import ModelObjectiveFactory
 
     world = untrained_world(18, 6)
     settings = [{"mass": 0.8, "damping": 0.8}, {"mass": 1.2, "damping": 1.2}, {"mass": 1.0, "damping": 1.0}]
@@ -285,8 +285,9 @@ def test_batched_model_planning_equals_separate(rows_per_pass):
     cem = planner(horizon=5, population=30, elites=6, iterations=2)
 
     def plan(indices):
-        policy = MPC(model_objective_factory(world, "halfcheetah", 4, rows_per_pass), cem, 6)
-        return run_episodes("halfcheetah", [settings[i] for i in indices], 6, policy, [seeds[i] for i in indices], 10)
+        policy = MPC(ModelObjectiveFactory(world, "halfcheetah", 4, rows_per_pass), cem, 6)
+        return run_episodes(make_envs("halfcheetah", [settings[i] for i in indices], 6), policy,
+                            [seeds[i] for i in indices], 10)
 
     together = plan([0, 1, 2])
     for i in range(3):

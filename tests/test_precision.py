@@ -15,8 +15,8 @@ from hpm.data.transitions import TransitionSet
 from hpm.evaluation.returns import evaluate_returns
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Dims
-from hpm.models.world import WorldModel, save_world
 from hpm.planning.rollouts import ModelRollout
+from hpm.world import WorldModel, save_world
 
 SKYLAKE = {"fpu", "avx2", "avx512f", "avx512bw", "avx512vl"}  # AVX-512 without bfloat16
 SAPPHIRE_RAPIDS = SKYLAKE | {"avx512_bf16", "amx_bf16", "amx_tile"}
@@ -149,7 +149,7 @@ def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, tra
             '"planner": {"kind": "cem", "horizon": 2, "population": 8, "elites": 2, "iterations": 1, "alpha": 0.1, '
             '"init_var": 0.25, "noise_beta": 2.0, "population_decay": 1.25, "keep_elites": 0.3}, '
             '"history_length": 10, "particles": 2}')
-    args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt")]
+    args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt"), "--device", "cpu"]
     assert cli.main(args + ["--out", str(tmp_path / "returns.csv"), "--precision", "auto"]) == 0
     expected = "bfloat16" if NATIVE_HERE else "float32"
     assert f"planner precision: {expected} (asked: auto, device: cpu)" in capsys.readouterr().out

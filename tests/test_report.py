@@ -13,6 +13,7 @@ from hpm import artifacts, pipeline
 from hpm.cli import main
 from hpm.config import load_config
 from hpm.report import figures, tables
+from hpm.report.claims import claims as judged_claims
 from hpm.report.stats import bootstrap_ci, iqm
 
 # Figure 5's variants of the paper's config.yaml: hpm_k1 ... hpm_k5 and hpm_euclidean
@@ -42,7 +43,7 @@ def known_scores(aris_by_method=None):
     rows = []
     for method, aris in aris_by_method.items():
         for seed, ari in enumerate(aris):
-            for split in ("train", "test"):
+            for split in ("heldout", "test"):
                 rows.append({"env": "pendulum", "method": method, "seed": seed, "split": split, "settings": 8,
                              "points": 100, "ari": ari, "ami": ari / 2, "v_measure": ari / 4})
     return pd.DataFrame(rows)
@@ -102,11 +103,11 @@ def test_paper_comparison_scores_the_training_split_and_shows_the_others():
     scores["ari_episode"] = 0.95
     comparison = tables.paper_vs_measured(tables.clustering_table(scores)).set_index(["env", "method", "metric"])
     row = comparison.loc[("pendulum", "hpm", "ari")]
-    assert row["split"] == "train" and row["measured"] == pytest.approx(0.8)
+    assert row["split"] == "heldout" and row["measured"] == pytest.approx(0.8)
     assert row["test_split"] == pytest.approx(0.1) and row["per_episode"] == pytest.approx(0.95)
     assert row["ci_low"] >= 0.7 and row["ci_high"] <= 0.9
-    with pytest.raises(ValueError, match="unknown split 'heldout' \\(known: train, test\\)"):
-        tables.paper_vs_measured(tables.clustering_table(scores), split="heldout")
+    with pytest.raises(ValueError, match="unknown split 'train' \\(known: heldout, test\\)"):
+        tables.paper_vs_measured(tables.clustering_table(scores), split="train")
 
 
 def learned_returns():
@@ -134,7 +135,7 @@ def three_seed_scores():
 
 
 def verdicts_of(returns, scores):
-    table = tables.claims(tables.returns_table(returns), tables.clustering_table(scores), ABLATIONS)
+    table = judged_claims(tables.returns_table(returns), tables.clustering_table(scores), ABLATIONS)
     return table.set_index("claim")
 
 
@@ -150,7 +151,7 @@ def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned
     assert verdicts["cde_beats_euclidean"] == "does not hold"
     evidence = claims.loc["cde_beats_euclidean", "evidence"]
     assert "halfcheetah: hpm" in evidence and "hpm_euclidean did not learn the task: closes 15% of the gap" in evidence
-    empty = tables.claims(tables.returns_table(learned_returns()).iloc[0:0],
+    empty = judged_claims(tables.returns_table(learned_returns()).iloc[0:0],
                           tables.clustering_table(three_seed_scores()).iloc[0:0], ABLATIONS)
     assert set(empty["verdict"]) == {"not run"}
 
@@ -223,12 +224,12 @@ def test_gap_closed_is_computed_from_the_iqm_with_an_interval_over_seeds():
 
 def test_the_returns_table_has_a_row_per_split_with_returns_test_first():
     returns = learned_returns()
-    train = returns[returns["method"].isin(["hpm", "random"])].assign(split="train")
+    train = returns[returns["method"].isin(["hpm", "random"])].assign(split="heldout")
     summary = tables.returns_table(pd.concat([returns, train]))
-    assert summary["split"].iloc[0] == "test" and set(summary["split"]) == {"test", "train"}
-    assert set(summary.loc[summary["split"] == "train", "method"]) == {"hpm", "random"}
+    assert summary["split"].iloc[0] == "test" and set(summary["split"]) == {"test", "heldout"}
+    assert set(summary.loc[summary["split"] == "heldout", "method"]) == {"hpm", "random"}
     assert len(tables.test_returns(summary)) == len(tables.returns_table(returns))
-    only_random = returns[returns["method"] == "random"].assign(split="train")
+    only_random = returns[returns["method"] == "random"].assign(split="heldout")
     assert set(tables.returns_table(pd.concat([returns, only_random]))["split"]) == {"test"}
 
 
@@ -246,7 +247,7 @@ def test_pca_figure_keys_few_settings_in_a_legend_and_a_grid_in_a_colour_bar(tmp
     settings = [f"mass{m:g}_damping{d:g}" for m in masses for d in masses]
     pca = pd.DataFrame([{"env": "halfcheetah", "method": method, "seed": 0, "split": split, "setting": s,
                          "trajectory": i, "timestep": 0, "pc1": float(i), "pc2": 0.0}
-                        for method in figures.PCA_METHODS for split in ("train", "test")
+                        for method in figures.PCA_METHODS for split in ("heldout", "test")
                         for i, s in enumerate(settings)])
     drawn = []
     monkeypatch.setattr(figures, "save", lambda fig, stem: drawn.append(fig) or [])
@@ -260,7 +261,7 @@ def test_pca_figure_keys_few_settings_in_a_legend_and_a_grid_in_a_colour_bar(tmp
 
 
 def test_a_pca_figure_of_an_env_without_embeddings_is_refused(tmp_path):
-    pca = pd.DataFrame([{"env": "pendulum", "method": "hpm", "seed": 0, "split": "train", "setting": "mass1",
+    pca = pd.DataFrame([{"env": "pendulum", "method": "hpm", "seed": 0, "split": "heldout", "setting": "mass1",
                          "trajectory": 0, "timestep": 0, "pc1": 0.0, "pc2": 0.0}])
     with pytest.raises(ValueError, match="env 'hopper' has no embeddings"):
         figures.pca_figure(pca, "hopper", tmp_path / "pca_hopper")
@@ -289,10 +290,10 @@ def test_report_cli_writes_every_table_and_figure(tmp_path):
     prediction = pd.DataFrame([{"env": env, "method": m, "seed": s, "split": split, "setting": "a", "horizon": h,
                                 "mse": 0.1 * h, "mse_normalized": 0.2 * h, "starts": 10}
                                for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for s in (0, 1)
-                               for split in ("train", "test") for h in (1, 5)])
+                               for split in ("heldout", "test") for h in (1, 5)])
     pca = pd.DataFrame([{"env": env, "method": m, "seed": 0, "split": split, "setting": f"mass{f}",
                          "trajectory": 0, "timestep": t, "pc1": f + 0.01 * t, "pc2": -f}
-                        for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for split in ("train", "test")
+                        for env in ("pendulum", "halfcheetah") for m in ("hpm", "ria") for split in ("heldout", "test")
                         for f in (0.5, 1.5) for t in range(5)])
     paths = {}
     for name, table in (("returns", returns), ("prediction", prediction), ("clustering", scores), ("pca", pca)):

@@ -36,7 +36,8 @@ def slurm_cluster(tmp_path_factory):
 # One Slurm job (one core) per env runs that env's collect, train and evaluation jobs in turn;
 # true_dynamics' returns (no inputs) and the report are Slurm jobs of their own.
 SMALL_JOB_GROUPS = ["--groups", *(f"{rule}=env" for rule in
-                                  ("collect", "train", "returns", "prediction", "embeddings", "clustering")),
+                                  ("collect", "train", "returns", "random_returns", "prediction", "embeddings",
+                                   "clustering")),
                     "--cores", "1"]
 
 
@@ -51,7 +52,7 @@ def slurm_job_of_each_log(workdir) -> dict[str, str | None]:
     """Each job's log (results/logs/) -> the Slurm job id its stage reported running in (hpm.cli)."""
     found = {}
     for log in sorted((workdir / "results" / "logs").rglob("*.log")):
-        match = re.search(r"^hpm \w+: Slurm job (\d+), step", log.read_text(), re.MULTILINE)
+        match = re.search(r"^hpm [\w-]+: Slurm job (\d+), step", log.read_text(), re.MULTILINE)
         found[str(log.relative_to(workdir))] = match.group(1) if match else None
     return found
 

@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import torch
 
-from hpm.catalog import ENV_NAMES
+from hpm.catalog import ENV_NAMES, check_env_name
 from hpm.envs.base import ENV_CLASSES, PerturbedEnv, SettingError
 
 for _module in pkgutil.iter_modules(__path__):  # each env class registers itself by its name
@@ -26,10 +26,7 @@ ENVS: dict[str, type[PerturbedEnv]] = {name: ENV_CLASSES[name] for name in ENV_N
 
 
 def env_class(name: str) -> type[PerturbedEnv]:
-    try:
-        return ENVS[name]
-    except KeyError:
-        raise KeyError(f"unknown env {name!r}; known envs: {', '.join(ENV_NAMES)}") from None
+    return ENVS[check_env_name(name)]
 
 
 def parameters(name: str) -> tuple[str, ...]:
@@ -40,7 +37,8 @@ def parameters(name: str) -> tuple[str, ...]:
 def make(
     name: str, setting: Mapping[str, float], seed: int | None = None, episode_length: int | None = None
 ) -> PerturbedEnv:
-    """The env `name` with its dynamics scaled by `setting`; `seed` seeds its first reset."""
+    """The env `name` with its dynamics scaled by `setting`; `seed` seeds its first reset. Its
+    episodes end after `episode_length` steps (the config's, per env); None: no time limit."""
     return env_class(name)(setting, seed=seed, episode_length=episode_length)
 
 

@@ -2,7 +2,8 @@
 
 Every environment here wraps an unwrapped gymnasium env, so that:
 - actions are normalised to [-1, 1] (clipped, then mapped onto the control range);
-- episodes never terminate early and end after ``episode_length`` steps;
+- episodes never terminate early and end after ``episode_length`` steps (the config's
+  `episode_length`; without one an env runs until reset, as the planner's simulators do);
 - the setting's factors scale the *original* model parameters, so they never compound;
 - observations make the reward an exact function of (obs, action, next_obs), which
   each subclass states as ``reward`` in torch (the planner's known reward).
@@ -11,7 +12,7 @@ Every environment here wraps an unwrapped gymnasium env, so that:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 import gymnasium
@@ -34,7 +35,6 @@ ENV_CLASSES: dict[str, type[PerturbedEnv]] = {}
 class PerturbedEnv(gymnasium.Env):
     name: ClassVar[str]
     parameters: ClassVar[tuple[str, ...]]  # bound from hpm.catalog by `name`
-    default_episode_length: ClassVar[int]
     extra_observation_dims: ClassVar[int] = 0  # entries _observe adds to the base observation
     # True where the base env clips its input to the control range itself: clipping the
     # normalised action first would change nothing, so the hot path skips it.
@@ -58,8 +58,8 @@ class PerturbedEnv(gymnasium.Env):
         episode_length: int | None = None,
     ):
         self.setting = self.check_setting(setting)
-        self.episode_length = int(episode_length or self.default_episode_length)
-        if self.episode_length <= 0:
+        self.episode_length = None if episode_length is None else int(episode_length)
+        if self.episode_length is not None and self.episode_length <= 0:
             raise ValueError(f"episode_length must be > 0, got {episode_length}")
         self.base = self._make_base()
         self._original = self._read_parameters()
@@ -128,7 +128,8 @@ class PerturbedEnv(gymnasium.Env):
         base_obs, reward, _, _, info = self.base.step(self.controls(action))
         self._steps += 1
         obs = self._observe(base_obs, info.get("x_velocity", 0.0))
-        return obs, float(reward), False, self._steps >= self.episode_length, info
+        truncated = self.episode_length is not None and self._steps >= self.episode_length
+        return obs, float(reward), False, truncated, info
 
     # ----------------------------------------------------------- per-env hooks
     def _make_base(self) -> gymnasium.Env:
@@ -155,6 +156,10 @@ class PerturbedEnv(gymnasium.Env):
     def model_parameters(self) -> dict[str, np.ndarray]:
         """The physical parameters the simulator now holds (for checks and logs)."""
         raise NotImplementedError
+
+    # The true dynamics as a batched torch step (obs, action, factors) -> next obs, where the env
+    # has one (pendulum); None: planning in the true dynamics runs the env's own simulator.
+    true_step: ClassVar[Callable | None] = None
 
     @staticmethod
     def reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:

@@ -10,6 +10,7 @@ that the observation cannot express (contact costs are off).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import tempfile
@@ -80,12 +81,7 @@ class LocomotionEnv(PerturbedEnv):
         return ctrl_range[:, 0].copy(), ctrl_range[:, 1].copy()
 
     def _read_parameters(self):
-        model = self.base.model
-        return {
-            "body_mass": model.body_mass.copy(),
-            "body_inertia": model.body_inertia.copy(),
-            "dof_damping": model.dof_damping.copy(),
-        }
+        return self.model_parameters()  # before any setting is written: the original values
 
     def mass_factors(self, setting: dict[str, float]) -> np.ndarray:
         """Per-body mass factor; every body by default."""
@@ -167,7 +163,6 @@ class LocomotionEnv(PerturbedEnv):
 
 class HalfCheetahEnv(LocomotionEnv):
     name = "halfcheetah"
-    default_episode_length = 1000
     gym_id = "HalfCheetah-v5"
     stock_total_mass = ("half_cheetah.xml", 14.0)
 
@@ -178,7 +173,6 @@ class HalfCheetahEnv(LocomotionEnv):
 
 class SwimmerEnv(LocomotionEnv):
     name = "swimmer"
-    default_episode_length = 500
     gym_id = "Swimmer-v5"
 
     @staticmethod
@@ -188,7 +182,6 @@ class SwimmerEnv(LocomotionEnv):
 
 class HopperEnv(LocomotionEnv):
     name = "hopper"
-    default_episode_length = 500
     gym_id = "Hopper-v5"
     observation_velocity_clip = 10.0  # Hopper-v5's observation: clip(qvel, -10, 10)
     # Always healthy: no termination and a constant alive bonus of 1, as in the baselines.
@@ -206,7 +199,6 @@ class HopperEnv(LocomotionEnv):
 
 class AntEnv(LocomotionEnv):
     name = "ant"
-    default_episode_length = 1000
     gym_id = "Ant-v5"
     # The baselines' Ant reward: x-velocity - 0.005 |a|^2 + 0.05 (alive), no contact terms.
     gym_kwargs = {
@@ -236,7 +228,6 @@ class AntEnv(LocomotionEnv):
 
 class SlimHumanoidEnv(LocomotionEnv):
     name = "slim_humanoid"
-    default_episode_length = 1000
     gym_id = "Humanoid-v5"
     control_scale = 0.4
     # Slim: qpos[2:] and qvel only (no com inertia, com velocity, actuator or contact forces).
@@ -250,11 +241,14 @@ class SlimHumanoidEnv(LocomotionEnv):
     }
     healthy_z_range = (1.0, 2.0)  # Humanoid-v5's default: alive bonus 5 while 1 < z < 2
 
+    @functools.cached_property
+    def _kinematics_data(self) -> mujoco.MjData:
+        """Scratch data for x_positions' forward kinematics, made on first use."""
+        return mujoco.MjData(self.base.model)
+
     def x_positions(self, states):
         """Humanoid-v5's forward velocity is that of the centre of mass: forward kinematics per state."""
         model = self.base.model
-        if not hasattr(self, "_kinematics_data"):
-            self._kinematics_data = mujoco.MjData(model)
         data, flat = self._kinematics_data, states.reshape(-1, states.shape[-1])
         weights = model.body_mass / model.body_mass.sum()
         centre = np.empty(len(flat))

@@ -13,7 +13,6 @@ from hpm.envs.base import PerturbedEnv
 
 class PendulumEnv(PerturbedEnv):
     name = "pendulum"
-    default_episode_length = 200
     max_torque = 2.0
     base_clips_actions = True  # Pendulum-v1 clips the torque to [-2, 2], i.e. the action to [-1, 1]
     # Pendulum-v1's constants, for the analytic dynamics below (a test checks them against the env).

@@ -24,10 +24,10 @@ from sklearn.model_selection import StratifiedGroupKFold, cross_val_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from hpm.settings import parse_setting_id
+from hpm.settings import EVALUATION_SPLITS, parse_setting_id
 
 METRICS = {"ari": adjusted_rand_score, "ami": adjusted_mutual_info_score, "v_measure": v_measure_score}
-SPLITS = ("train", "test")  # the held-out episodes of the training settings, and the unseen settings
+SPLITS = EVALUATION_SPLITS  # held-out episodes of the training settings, and the unseen settings
 FOLDS = 5
 # Every score column of the clustering stage's output, in order (the report's tables read them).
 SCORE_COLUMNS = (*METRICS, *(f"{m}_episode" for m in METRICS), "logreg_accuracy", "log_factor_r2")

@@ -1,4 +1,5 @@
-"""Test returns: MPC episodes in every test (and training) setting, all envs planned together."""
+"""Returns: MPC episodes in every test (and training) setting, all envs planned together; and
+the returns of the random-action episodes the collect stage recorded."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ import numpy as np
 import pandas as pd
 import torch
 
-from hpm import envs
-from hpm.interaction import run_episodes
+from hpm import catalog
+from hpm.interaction import make_envs, run_episodes
 from hpm.planning.mpc import MPC, objective_factory
 from hpm.precision import precision_name
 from hpm.seeding import derive_seed
@@ -33,12 +34,24 @@ def evaluate_returns(env_name: str, method: str, seed: int, base_seed: int, spli
     seeds = [int(x) for x in rng.integers(2**31, size=len(jobs))]
     world = world.to(device) if world is not None else None
     factory = objective_factory(backend, env_name, settings, world, particles, rows_per_pass, planner_dtype)
-    act_dim = envs.make(env_name, settings[0]).action_space.shape[0]
-    policy = MPC(factory, planner, act_dim, device)
-    episodes = run_episodes(env_name, settings, episode_length, policy, seeds, history_length)
+    batch = make_envs(env_name, settings, episode_length)
+    policy = MPC(factory, planner, batch[0].action_space.shape[0], device)
+    episodes = run_episodes(batch, policy, seeds, history_length)
     precision = precision_name(planner_dtype) if backend == "model" else backend
     return pd.DataFrame([
         {"env": env_name, "method": method, "seed": seed, "split": split, "setting": setting_id(s), "episode": k,
          "return": float(e.rewards.sum()), "planner_precision": precision}
         for (split, s, k), e in zip(jobs, episodes, strict=True)
     ])
+
+
+def random_action_returns(files) -> pd.DataFrame:
+    """One row per random-action episode of held-out or test data (hpm.data.episodes.Episodes),
+    in the returns' columns: method catalog.RANDOM, seed 0, the data's split."""
+    rows = []
+    for data in files:
+        for episode in np.unique(data.episode):
+            rows.append({"env": data.env, "method": catalog.RANDOM, "seed": 0, "split": data.split,
+                         "setting": setting_id(data.setting), "episode": int(episode),
+                         "return": float(data.rewards[data.episode == episode].sum())})
+    return pd.DataFrame(rows)

@@ -1,46 +1,26 @@
-"""What `hpm summary` reads beside the report's returns table: the random-action returns and
-the stage times.
-
-Random actions' returns come from the collect stage's held-out and test episodes (uniform
-random actions in the training and the test settings); the methods' from their returns.csv
-files. The per-method summary itself, with the gap each method closes, is the report's
-(hpm.report.tables.returns_table), so both say the same.
+"""What `hpm summary` prints for a person: an env's returns (the methods' returns.csv files and
+the random-action returns, artifacts.RANDOM_RETURNS) and its stage times. The per-method table
+itself, with the gap each method closes, is the report's (hpm.report.tables.returns_table), so
+both say the same.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from hpm import artifacts
-from hpm.data.episodes import Episodes
-from hpm.pipeline import RANDOM_RETURN_SPLITS
-from hpm.settings import SPLIT_FACTORS, setting_id
-
-
-def random_action_returns(files) -> pd.DataFrame:
-    """One row per episode of random-action data, under the returns' split of its settings
-    (held-out data: the training settings, split "train")."""
-    rows = []
-    for data in files:
-        for episode in np.unique(data.episode):
-            rows.append({"env": data.env, "method": "random", "seed": 0, "split": SPLIT_FACTORS[data.split],
-                         "setting": setting_id(data.setting), "episode": int(episode),
-                         "return": float(data.rewards[data.episode == episode].sum())})
-    return pd.DataFrame(rows)
 
 
 def load_results(results_dir: str | Path, env: str) -> pd.DataFrame:
-    """Every returns.csv of an env plus the random-action returns of its held-out and test data."""
+    """Every returns.csv of an env and its returns of random actions (artifacts.RANDOM_RETURNS)."""
     results_dir = Path(results_dir)
     tables = [pd.read_csv(p) for p in sorted(results_dir.glob(artifacts.pattern(artifacts.RETURNS, env=env)))]
-    files = [Episodes.load(p) for split in RANDOM_RETURN_SPLITS for p in
-             sorted(results_dir.glob(artifacts.pattern(artifacts.DATA, env=env, split=split)))]
-    if not tables or not files:
-        raise FileNotFoundError(f"no returns.csv or test data for {env!r} under {results_dir}")
-    return pd.concat(tables + [random_action_returns(files)], ignore_index=True)
+    random_actions = results_dir / artifacts.pattern(artifacts.RANDOM_RETURNS, env=env)
+    if not tables or not random_actions.exists():
+        raise FileNotFoundError(f"no returns.csv or {random_actions.name} for {env!r} under {results_dir}")
+    return pd.concat(tables + [pd.read_csv(random_actions)], ignore_index=True)
 
 
 def _benchmark_seconds(path: Path) -> float:

@@ -10,22 +10,27 @@ from typing import Any
 
 from hpm import catalog
 from hpm.methods.base import METHOD_CLASSES, Batch, Dims, Method
+from hpm.specs import DynamicsConfig
 
 for _module in pkgutil.iter_modules(__path__):
     importlib.import_module(f"{__name__}.{_module.name}")
 
-METHOD_KINDS: dict[str, type[Method]] = METHOD_CLASSES
 
-
-def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None, dynamics_config=None) -> Method:
+def build_method(kind: str, dims: Dims, options: dict[str, Any] | None = None,
+                 dynamics_config: DynamicsConfig | None = None) -> Method:
+    """The method of `kind`; `dynamics_config`, the forward model's, for a kind that copies it."""
     declared = catalog.method_kind(kind)  # an unknown kind: the error names the known ones
     if not declared.learns_model:
         raise ValueError(f"method kind {kind!r} plans in the {declared.planner} and has no learned model")
     try:
-        cls = METHOD_KINDS[kind]
+        cls = METHOD_CLASSES[kind]
     except KeyError:
         raise ValueError(f"method kind {kind!r} is in hpm.catalog but no module of hpm.methods declares it") from None
+    if not cls.builds_like_dynamics:
+        return cls(dims, options or {})
+    if dynamics_config is None:
+        raise ValueError(f"{kind} builds a model like the forward dynamics model: give its dynamics_config")
     return cls(dims, options or {}, dynamics_config)
 
 
-__all__ = ["Batch", "Dims", "METHOD_KINDS", "Method", "build_method"]
+__all__ = ["METHOD_CLASSES", "Batch", "Dims", "Method", "build_method"]

@@ -26,6 +26,8 @@ import torch
 from torch import nn
 
 from hpm import catalog
+from hpm.config import check_method_options
+from hpm.models.context import ContextEncoder
 
 
 @dataclass(frozen=True)
@@ -76,6 +78,8 @@ class Method(nn.Module):
     # bound from hpm.catalog by `kind` when a subclass declares one
     has_embedding: ClassVar[bool]  # a z worth clustering
     defaults: ClassVar[Mapping[str, Any]] = {}
+    # True: the constructor also takes the forward dynamics model's DynamicsConfig (CaDM's backward model)
+    builds_like_dynamics: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -92,12 +96,9 @@ class Method(nn.Module):
             cls.defaults = declared.options
             METHOD_CLASSES[cls.kind] = cls
 
-    def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
+    def __init__(self, dims: Dims, options: dict[str, Any]):
         super().__init__()
-        unknown = sorted(set(options) - set(self.defaults))
-        if unknown:
-            raise ValueError(f"method kind {self.kind!r} has no option(s) {', '.join(unknown)}; "
-                             f"its options: {', '.join(self.defaults) or 'none'}")
+        check_method_options(self.kind, options)  # the config schema's check: one statement of each option
         self.dims = dims
         self.options = {**self.defaults, **options}
 
@@ -137,10 +138,8 @@ class EncoderMethod(Method):
     """A method whose z comes from a context encoder over the history (options context_dim,
     encoder_hidden; docs/upstream.md, "Models": 256-128-64 ReLU -> 10)."""
 
-    def __init__(self, dims: Dims, options: dict[str, Any], dynamics_config=None):
-        super().__init__(dims, options, dynamics_config)
-        from hpm.models.context import ContextEncoder  # models.world imports this module
-
+    def __init__(self, dims: Dims, options: dict[str, Any]):
+        super().__init__(dims, options)
         self.encoder = ContextEncoder.for_dims(dims, self.options)
 
     @property

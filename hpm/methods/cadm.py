@@ -16,11 +16,10 @@ from hpm.specs import DynamicsConfig
 
 class CaDM(EncoderMethod):
     kind = "cadm"
+    builds_like_dynamics = True  # its backward model copies the forward one's architecture
 
-    def __init__(self, dims, options, dynamics_config: DynamicsConfig | None = None):
-        super().__init__(dims, options, dynamics_config)
-        if dynamics_config is None:
-            raise ValueError("cadm (and ria) build a backward model like the forward one: give its dynamics_config")
+    def __init__(self, dims, options, dynamics_config: DynamicsConfig):
+        super().__init__(dims, options)
         # The forward model's architecture, deterministic (an MSE loss), member for member.
         # Its "obs" is s_{t+1} and its target delta s_t - s_{t+1}.
         config = dataclasses.replace(dynamics_config, probabilistic=False)

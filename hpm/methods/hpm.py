@@ -37,10 +37,8 @@ def environment_prototypes(trajectory_prototypes: torch.Tensor, weights: torch.T
 class HPM(EncoderMethod):
     kind = "hpm"
 
-    def __init__(self, dims, options, dynamics_config=None):
-        super().__init__(dims, options, dynamics_config)
-        if self.options["similarity"] not in ("cde", "euclidean"):
-            raise ValueError(f"hpm option similarity: {self.options['similarity']!r} is not cde or euclidean")
+    def __init__(self, dims, options):
+        super().__init__(dims, options)  # similarity cde or euclidean: the schema's (hpm.catalog.OPTION_TYPES)
         if dims.num_trajectories < 1:
             raise ValueError("hpm needs the number of training trajectories (Dims.num_trajectories) for its prototypes")
         # Small random prototypes: distinct from the start, on the scale of a fresh encoder's z.

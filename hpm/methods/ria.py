@@ -23,12 +23,13 @@ from hpm.methods.relational import (
     relational_loss,
     similarity,
 )
+from hpm.specs import DynamicsConfig
 
 
 class RIA(CaDM):
     kind = "ria"
 
-    def __init__(self, dims, options, dynamics_config=None):
+    def __init__(self, dims, options, dynamics_config: DynamicsConfig):
         super().__init__(dims, options, dynamics_config)
         self.relation_head = RelationHead(self.context_dim, self.options["relation_hidden"])
 

@@ -19,10 +19,8 @@ from hpm.methods.base import Batch, EncoderMethod
 class TMCL(EncoderMethod):
     kind = "tmcl"
 
-    def __init__(self, dims, options, dynamics_config=None):
-        super().__init__(dims, options, dynamics_config)
-        if int(self.options["heads"]) < 2:
-            raise ValueError("tmcl option heads: needs at least 2 prediction heads")
+    def __init__(self, dims, options):
+        super().__init__(dims, options)  # heads >= 2: the schema's (hpm.catalog.OPTION_TYPES)
         self.iteration = 0
 
     @property

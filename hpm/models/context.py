@@ -9,8 +9,9 @@ from hpm.models.networks import mlp
 
 
 class ContextEncoder(nn.Module):
-    def __init__(self, history_length: int, pair_dim: int, context_dim: int, hidden=(256, 128, 64),
+    def __init__(self, history_length: int, pair_dim: int, context_dim: int, hidden: tuple[int, ...],
                  activation_name: str = "relu"):
+        # hidden: the method's encoder_hidden option (its default: hpm.catalog)
         super().__init__()
         self.net = mlp(history_length * pair_dim, list(hidden), context_dim, activation_name)
         self.context_dim = context_dim

@@ -55,18 +55,19 @@ class MPC:
         return self.plan[:, 0].cpu()
 
 
-def model_objective_factory(world, env_name: str, particles: int, rows_per_pass: int = 0,
-                            dtype: torch.dtype = torch.float32) -> ObjectiveFactory:
-    """The CEM objective in the learned model, its MLP in `dtype` (hpm.precision)."""
-    reward_fn = envs.env_class(env_name).planning_reward
-    rollout = ModelRollout(world.dynamics, reward_fn, particles, rows_per_pass, dtype)
+class ModelObjectiveFactory:
+    """The planner's objective in the learned model (an ObjectiveFactory), its MLP in `dtype`
+    (hpm.precision); `rollout` is what each candidate batch goes through (benchmarks time it)."""
 
-    def factory(obs, histories, log_factors, generators):
-        z = world.online_context(obs, histories, log_factors)
-        return lambda actions: rollout.returns(obs, actions, z, generators)
+    def __init__(self, world, env_name: str, particles: int, rows_per_pass: int = 0,
+                 dtype: torch.dtype = torch.float32):
+        self.world = world
+        self.rollout = ModelRollout(world.dynamics, envs.env_class(env_name).planning_reward, particles,
+                                    rows_per_pass, dtype)
 
-    factory.rollout = rollout  # what the planner calls, for benchmarks that time it
-    return factory
+    def __call__(self, obs, histories, log_factors, generators):
+        z = self.world.online_context(obs, histories, log_factors)
+        return lambda actions: self.rollout.returns(obs, actions, z, generators)
 
 
 def objective_factory(backend: str, env_name: str, settings: list[dict[str, float]], world=None,
@@ -81,7 +82,7 @@ def objective_factory(backend: str, env_name: str, settings: list[dict[str, floa
     if backend == "model":
         if world is None:
             raise ValueError("the model backend needs a trained world model")
-        return model_objective_factory(world, env_name, particles, rows_per_pass, dtype)
+        return ModelObjectiveFactory(world, env_name, particles, rows_per_pass, dtype)
     raise ValueError(f"planner backend {backend!r} is not one of {', '.join(PLANNER_BACKENDS)}")
 
 
@@ -89,7 +90,7 @@ def true_objective_factory(env_name: str, settings: list[dict[str, float]]) -> O
     """Planning in the true dynamics of each env's setting: pendulum's torch step, or the MuJoCo
     envs' own simulators (batched `mujoco.rollout`, on as many threads as torch uses)."""
     cls = envs.env_class(env_name)
-    if hasattr(cls, "true_step"):
+    if cls.true_step is not None:
         rollout = TrueRollout(cls.true_step, cls.planning_reward, settings)
     else:
         simulators = [envs.make(env_name, s) for s in settings]

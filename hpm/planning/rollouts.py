@@ -13,6 +13,8 @@ import mujoco.rollout
 import numpy as np
 import torch
 
+from hpm.specs import particles_problem
+
 RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
 
 
@@ -36,9 +38,9 @@ class ModelRollout:
 
     def __init__(self, dynamics, reward_fn: RewardFn, particles: int, rows_per_pass: int = 0,
                  dtype: torch.dtype = torch.float32):
-        if particles % dynamics.ensemble_size:
-            raise ValueError(f"particles ({particles}) must be a multiple of the ensemble size "
-                             f"({dynamics.ensemble_size})")
+        problem = particles_problem(particles, dynamics.ensemble_size)
+        if problem:
+            raise ValueError(f"planner.particles: {problem}")
         self.dynamics, self.reward_fn, self.particles = dynamics.for_planning(dtype), reward_fn, particles
         self.rows_per_pass = rows_per_pass
 

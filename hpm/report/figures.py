@@ -15,13 +15,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from hpm import artifacts  # noqa: E402
+from hpm import artifacts, catalog  # noqa: E402
 from hpm.io import atomic_path  # noqa: E402
 from hpm.report import paper  # noqa: E402
+from hpm.settings import EVALUATION_SPLITS  # noqa: E402
 
-METHOD_ORDER = ["random", "vanilla", "oracle", "true_dynamics", "context", "tmcl", "cadm", "ria", "hpm"]
+METHOD_ORDER = [catalog.RANDOM, *catalog.KINDS]  # other entries (variants) follow, by name
 PCA_METHODS = paper.TABLE3_METHODS  # the paper's Figure 3 shows Table 3's methods, in its order
 PCA_TITLES = {"tmcl": "TMCL", "cadm": "CaDM", "ria": "RIA", "hpm": "HPM"}
+SPLIT_LABELS = {"heldout": "training settings (held out)", "test": "test settings"}
 # Above this many settings in a row (the grid's 121 and 64) a colour bar replaces the legend.
 PCA_LEGEND_SETTINGS = 20
 
@@ -62,7 +64,7 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
     if part.empty:
         raise ValueError(f"env {env!r} has no embeddings (pca.csv) of {', '.join(PCA_METHODS)} to plot: they did "
                          f"not run there, or its embeddings and clustering jobs have not")
-    splits = ["train", "test"]
+    splits = list(EVALUATION_SPLITS)
     fig, axes = plt.subplots(len(splits), len(PCA_METHODS), figsize=(3.2 * len(PCA_METHODS), 5.6), squeeze=False)
     for col, method in enumerate(PCA_METHODS):
         runs = part[part["method"] == method]
@@ -78,7 +80,7 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
                 for setting, colour in zip(settings, colours, strict=True):
                     sel = points[points["setting"] == setting]
                     ax.scatter(sel["pc1"], sel["pc2"], s=6, color=colour, label=setting)
-            label = "training settings (held out)" if split == "train" else "test settings"
+            label = SPLIT_LABELS[split]
             ax.set_title(f"{PCA_TITLES[method]}, {label}" + (f", seed {seed}" if seed is not None else ""), fontsize=7)
             ax.tick_params(labelsize=6)
     for row in range(len(splits)):  # one legend per row, right of the last panel that has points
@@ -103,13 +105,13 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     envs = list(dict.fromkeys(summary["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.8), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
-        part = summary[(summary["env"] == env) & (summary["method"] != "random")].set_index("method")
+        part = summary[(summary["env"] == env) & (summary["method"] != catalog.RANDOM)].set_index("method")
         methods = ordered(part.index)
         means = part.loc[methods, "mean"].to_numpy()
         low = np.nan_to_num(means - part.loc[methods, "ci_low"].to_numpy())
         high = np.nan_to_num(part.loc[methods, "ci_high"].to_numpy() - means)
         ax.bar(range(len(methods)), means, yerr=[low, high], capsize=3, color="tab:blue")
-        random = summary[(summary["env"] == env) & (summary["method"] == "random")]
+        random = summary[(summary["env"] == env) & (summary["method"] == catalog.RANDOM)]
         if len(random):
             ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
         clipped = _keep_learned_methods_readable(ax, methods, means, low, high, random["mean"].to_numpy())
@@ -157,14 +159,15 @@ def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, M
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
     table = summary.set_index(["env", "method"])
     k_methods = dict(sorted((int(k), name) for k, name in ablations["top_k"].items()))
-    ks = [k for k, m in k_methods.items() if ("pendulum", m) in table.index]
+    (k_env,) = paper.CLAIM_ENVS["k_above_1_beats_k1"]
+    ks = [k for k, m in k_methods.items() if (k_env, m) in table.index]
     if ks:
-        rows = table.loc[[("pendulum", k_methods[k]) for k in ks]]
+        rows = table.loc[[(k_env, k_methods[k]) for k in ks]]
         means = rows["mean"].to_numpy()
         err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
         left.errorbar(ks, means, yerr=err, marker="o", capsize=3)
-        if ("pendulum", "cadm") in table.index:
-            left.axhline(float(table.loc[("pendulum", "cadm"), "mean"]), color="grey", linestyle="--", label="cadm")
+        if (k_env, "cadm") in table.index:
+            left.axhline(float(table.loc[(k_env, "cadm"), "mean"]), color="grey", linestyle="--", label="cadm")
             left.legend(fontsize=7)
         left.set_xticks(ks)
         left.set_xlabel("k (trajectory prototypes per environment prototype)")
@@ -174,7 +177,8 @@ def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, M
     left.set_title("pendulum: sensitivity to k")
     similarity = [(ablations["similarity"].get(value), label) for value, label in (("cde", "CDE"),
                                                                                    ("euclidean", "Euclidean"))]
-    envs = [env for env in ("pendulum", "halfcheetah") if all((env, method) in table.index for method, _ in similarity)]
+    envs = [env for env in paper.CLAIM_ENVS["cde_beats_euclidean"]
+            if all((env, method) in table.index for method, _ in similarity)]
     if envs:
         width = 0.35
         for offset, (method, label) in enumerate(similarity):
@@ -199,11 +203,11 @@ def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
         part = prediction[prediction["env"] == env]
         for i, method in enumerate(ordered(part["method"])):
             colour = plt.cm.tab10(i % 10)
-            for split, style in (("train", "-"), ("test", "--")):
+            for split, style in (("heldout", "-"), ("test", "--")):
                 line = part[(part["method"] == method) & (part["split"] == split)].sort_values("horizon")
                 if len(line):
                     ax.plot(line["horizon"], line["mean"], style, color=colour, marker=".",
-                            label=method if split == "train" else None)
+                            label=method if split == "heldout" else None)
         ax.set_yscale("log")
         ax.set_xlabel("horizon (steps, open loop)")
         ax.set_ylabel("MSE / obs std^2")

@@ -18,6 +18,9 @@ _TABLE3 = {  # env -> metric -> (TMCL, CaDM, RIA, HPM)
                 "v_measure": (0.012, 0.528, 0.595, 0.637)},
 }
 TABLE3_METHODS = catalog.PAPER_METHODS
+# The split our Table 3 numbers are set beside the paper's: held-out episodes of the training
+# settings, the split they fit (docs/results.md).
+TABLE3_SPLIT = "heldout"
 BASELINES = tuple(m for m in TABLE3_METHODS if m != "hpm")
 
 

@@ -1,5 +1,6 @@
 """The paper's tables from the evaluation CSVs: clustering (Table 3), returns, prediction
-errors, the paper beside the measurements, and the paper's claims with verdicts.
+errors and the paper beside the measurements; their shown (markdown) forms and their files.
+The claims' verdicts are hpm.report.claims'.
 
 Every interval is a 95% seeded bootstrap over seeds (hpm.report.stats); a seed's figure is
 first averaged over its episodes (and, for aggregates, over settings).
@@ -7,29 +8,19 @@ first averaged over its episodes (and, for aggregates, over settings).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from hpm import artifacts
-from hpm.evaluation.clustering import SCORE_COLUMNS, SPLITS
+from hpm import artifacts, catalog
+from hpm.evaluation.clustering import METRICS, SCORE_COLUMNS, SPLITS  # METRICS: the paper's Table 3
 from hpm.io import atomic_path
 from hpm.report import paper
 from hpm.report.stats import bootstrap_statistic_ci, iqm, mean_and_ci
 
-METRICS = ("ari", "ami", "v_measure")  # the paper's Table 3
-HOLDS, FAILS, INCONCLUSIVE, NOT_RUN = "holds", "does not hold", "inconclusive", "not run"
-RANDOM = "random"  # the returns of uniform random actions (the collect stage's episodes)
-GAP_ENDS = (RANDOM, "true_dynamics")  # a learned agent's return is placed between these two
-# A comparison of two methods is a verdict only with this many seeds each, and for returns only
-# where both closed at least LEARNING_FLOOR of the gap (IQM over settings): below it a method did
-# not learn the task, and its order against another is noise (docs/results.md, "How a claim is judged").
-MIN_SEEDS = 3
-LEARNING_FLOOR = 0.25
-# held-out episodes of the training settings: the split the paper's numbers fit (docs/results.md)
-TABLE3_SPLIT = "train"
+GAP_ENDS = (catalog.RANDOM, "true_dynamics")  # a learned agent's return is placed between these two
 
 
 def _over_seeds(per_seed: pd.DataFrame, keys: list[str], column: str) -> pd.DataFrame:
@@ -90,7 +81,7 @@ def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
     with its 95% CI from resampling whole seeds (NaN without both references). A split appears
     where a method other than random actions has returns in it."""
     rows = []
-    splits = sorted(set(returns.loc[returns["method"] != RANDOM, "split"]), key=lambda s: (s != "test", s))
+    splits = sorted(set(returns.loc[returns["method"] != catalog.RANDOM, "split"]), key=lambda s: (s != "test", s))
     for (env, split), part in returns[returns["split"].isin(splits)].groupby(["env", "split"], sort=True):
         tables = {method: _seed_by_setting(runs) for method, runs in part.groupby("method", sort=True)}
         ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
@@ -125,7 +116,7 @@ def prediction_table(prediction: pd.DataFrame) -> pd.DataFrame:
     return _over_seeds(per_seed, ["env", "method", "split", "horizon"], "mse_normalized").rename(columns={"n": "seeds"})
 
 
-def paper_vs_measured(clustering: pd.DataFrame, split: str = TABLE3_SPLIT) -> pd.DataFrame:
+def paper_vs_measured(clustering: pd.DataFrame, split: str = paper.TABLE3_SPLIT) -> pd.DataFrame:
     """The paper's Table 3 beside the measured means on `split` (with their 95% CI) and the
     difference; the other split and the per-episode scores of `split` beside them."""
     _check_split(split)
@@ -171,127 +162,12 @@ def table3_layout(comparison: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _bounds(row: pd.Series, metric: str) -> tuple[float, float, float]:
-    """A row's value and 95% interval: a returns row's mean ("mean", "ci_low", "ci_high") or a
-    clustering row's score (metric, metric_ci_low, metric_ci_high)."""
-    prefix = "" if metric == "mean" else f"{metric}_"
-    return tuple(float(row.get(key, np.nan)) for key in (metric, f"{prefix}ci_low", f"{prefix}ci_high"))
-
-
-def _interval(row: pd.Series, metric: str, digits: int = 3) -> str:
-    value, low, high = _bounds(row, metric)
-    return f"{value:.{digits}f}" + (f" [{low:.{digits}f}, {high:.{digits}f}]" if np.isfinite(low) else "")
-
-
-def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool) -> tuple[str, str]:
-    """Whether `better` beats `other` in `metric`, with the reason: inconclusive where either ran
-    fewer than MIN_SEEDS seeds, where (`learned`: for returns) either closed less than
-    LEARNING_FLOOR of the gap or the gap is unknown, or where the 95% intervals overlap; holds
-    where `better`'s interval lies above `other`'s, does not hold where it lies below."""
-    for row in (better, other):
-        if row["seeds"] < MIN_SEEDS:
-            return INCONCLUSIVE, f"{row.name[-1]} ran {row['seeds']} seed(s), fewer than {MIN_SEEDS}"
-    if learned:
-        for row in (better, other):
-            if not np.isfinite(row["gap_closed"]):
-                return INCONCLUSIVE, (f"learning not checked: no returns of random actions and true_dynamics "
-                                      f"to place {row.name[-1]} between")
-            if row["gap_closed"] < LEARNING_FLOOR:
-                return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {row['gap_closed']:.0%} of the "
-                                      f"gap, under {LEARNING_FLOOR:.0%}")
-    (b, b_low, b_high), (o, o_low, o_high) = _bounds(better, metric), _bounds(other, metric)
-    if not np.isfinite([b, b_low, b_high, o, o_low, o_high]).all():
-        return INCONCLUSIVE, "no interval"
-    if b_low > o_high:
-        return HOLDS, "the intervals are apart"
-    if b_high < o_low:
-        return FAILS, "the intervals are apart"
-    return INCONCLUSIVE, "the 95% intervals overlap"
-
-
-def _combined(verdicts: list[str]) -> str:
-    """A claim made of several comparisons: does not hold if one does not, holds if all do."""
-    return FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
-
-
-def _gap_text(row: pd.Series) -> str:
+def gap_text(row: pd.Series) -> str:
     """A returns row's gap closed as a percentage with its interval ("" without references)."""
     if not np.isfinite(row["gap_closed"]):
         return ""
     interval = f" [{row['gap_ci_low']:.0%}, {row['gap_ci_high']:.0%}]" if np.isfinite(row["gap_ci_low"]) else ""
     return f"{row['gap_closed']:.0%}{interval}"
-
-
-def _returns_evidence(row: pd.Series) -> str:
-    gap = _gap_text(row)
-    return f"{row.name[-1]} {_interval(row, 'mean', 1)}" + (f", gap closed {gap}" if gap else "")
-
-
-def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]) -> tuple[str, str] | None:
-    """A returns claim made of comparisons (env, label, better, other): the combined verdict and
-    the evidence of each comparison that ran; None if none ran. `summary`: test_returns(...)
-    indexed by (env, method)."""
-    verdicts, texts, missing = [], [], []
-    for env, label, better, other in pairs:
-        if (env, better) not in summary.index or (env, other) not in summary.index:
-            missing.append(f"{env} {label}".strip())
-            continue
-        verdict, reason = _judge(summary.loc[(env, better)], summary.loc[(env, other)], "mean", learned=True)
-        verdicts.append(verdict)
-        texts.append(f"{env}{' ' + label if label else ''}: {_returns_evidence(summary.loc[(env, better)])} vs "
-                     f"{_returns_evidence(summary.loc[(env, other)])}: {verdict} ({reason})")
-    if not verdicts:
-        return None
-    return _combined(verdicts), "; ".join(texts) + (f"; not run: {', '.join(missing)}" if missing else "")
-
-
-def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[str, Mapping[str, str]]) -> pd.DataFrame:
-    """Each of the paper's claims with a verdict (hpm.report.paper.CLAIMS): holds, does not hold,
-    inconclusive (_judge) or not run (a method or env the claim needs has no results).
-    `returns`: returns_table(...); `ablations`: Figure 5's variants, hpm.pipeline.ablation_variants."""
-    rows = []
-    summary = test_returns(returns).set_index(["env", "method"])
-
-    def add(claim, verdict, evidence):
-        rows.append({"claim": claim, "statement": paper.CLAIMS[claim], "verdict": verdict, "evidence": evidence})
-
-    # 1. HPM above RIA in returns, ant and halfcheetah
-    result = _returns_claim(summary, [(env, "", "hpm", "ria") for env in paper.CLAIM_ENVS["hpm_beats_ria_returns"]])
-    add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
-
-    # 2. HPM clusters best, per env with all four methods, on the split the paper scored
-    split = clustering[clustering["split"] == TABLE3_SPLIT].set_index(["env", "method"])
-    envs = sorted({env for env, _ in split.index})
-    complete = [env for env in envs if all((env, m) in split.index for m in paper.TABLE3_METHODS)]
-    if not complete:
-        add("hpm_clusters_best", NOT_RUN, "no env has clustering results for all of tmcl, cadm, ria, hpm")
-    else:
-        verdicts, texts = [], []
-        for env in complete:
-            hpm, baselines = split.loc[(env, "hpm")], [split.loc[(env, b)] for b in paper.BASELINES]
-            judged = [_judge(hpm, b, "ari", learned=False) for b in baselines]  # against each, not only the best
-            verdicts += [verdict for verdict, _ in judged]
-            best = max(baselines, key=lambda r: r["ari"] if np.isfinite(r["ari"]) else -np.inf)
-            reasons = sorted({f"{verdict} against {b.name[1]} ({reason})"
-                              for b, (verdict, reason) in zip(baselines, judged, strict=True)})
-            texts.append(f"{env}: ARI hpm {_interval(hpm, 'ari')}, best baseline {best.name[1]} "
-                         f"{_interval(best, 'ari')}; {', '.join(reasons)}")
-        add("hpm_clusters_best", _combined(verdicts), "; ".join(texts))
-
-    # 3. k > 1 above k = 1 (pendulum); hpm is k = 3
-    k_methods = {int(k): name for k, name in ablations["top_k"].items()}
-    pairs = [(env, f"k={k} vs k=1", k_methods[k], k_methods[1]) for env in paper.CLAIM_ENVS["k_above_1_beats_k1"]
-             for k in sorted(k_methods) if k > 1 and 1 in k_methods]
-    result = _returns_claim(summary, pairs)
-    add("k_above_1_beats_k1", *(result or (NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")))
-
-    # 4. CDE above Euclidean
-    cde, euclidean = (ablations["similarity"].get(value) for value in ("cde", "euclidean"))
-    result = cde and euclidean and _returns_claim(
-        summary, [(env, "", cde, euclidean) for env in paper.CLAIM_ENVS["cde_beats_euclidean"]])
-    add("cde_beats_euclidean", *(result or (NOT_RUN, "no hpm returns with cde and with euclidean similarity "
-                                                     "for pendulum or halfcheetah")))
-    return pd.DataFrame(rows)
 
 
 def _with_interval(table: pd.DataFrame, value: str, low: str, high: str, digits: int) -> pd.Series:
@@ -316,7 +192,7 @@ def returns_markdown(table: pd.DataFrame) -> pd.DataFrame:
     shown = table[["env", "method", "split"]].copy()
     shown["mean"] = _with_interval(table, "mean", "ci_low", "ci_high", 1)
     shown[["seeds", "iqm", "settings"]] = table[["seeds", "iqm", "settings"]]
-    shown["gap_closed"] = [_gap_text(row) for _, row in table.iterrows()]
+    shown["gap_closed"] = [gap_text(row) for _, row in table.iterrows()]
     return shown
 
 
@@ -371,22 +247,3 @@ def write_table(table: pd.DataFrame, out_dir: Path, name: str, markdown: pd.Data
             writers[ext](tmp)
         written.append(path)
     return written
-
-
-def write_all_tables(returns: pd.DataFrame, prediction: pd.DataFrame, scores: pd.DataFrame,
-                     ablations: Mapping[str, Mapping[str, str]],
-                     out_dir: str | Path) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Writes every table; returns the returns and prediction summaries, which the figures plot."""
-    out_dir = Path(out_dir)
-    clustering = clustering_table(scores)
-    summary = returns_table(returns)
-    prediction_summary = prediction_table(prediction)
-    write_table(clustering, out_dir, "clustering", clustering_markdown(clustering))
-    write_table(summary, out_dir, "returns", returns_markdown(summary))
-    write_table(returns_by_setting(returns), out_dir, "returns_by_setting")
-    write_table(prediction_summary, out_dir, "prediction")
-    comparison = paper_vs_measured(clustering)
-    write_table(comparison, out_dir, "paper_vs_measured", paper_vs_measured_markdown(comparison))
-    write_table(table3_layout(comparison), out_dir, "table3")
-    write_table(claims(summary, clustering, ablations), out_dir, "claims")
-    return summary, prediction_summary

@@ -23,14 +23,14 @@ import torch
 from hpm import artifacts, envs
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
-from hpm.interaction import run_episodes
-from hpm.io import atomic_path
+from hpm.interaction import make_envs, run_episodes
+from hpm.io import atomic_path, cpu_state, load_torch, save_torch
 from hpm.methods import Batch, Dims
-from hpm.models.world import WorldModel, cpu_state, save_torch, save_world
-from hpm.planning.mpc import MPC, model_objective_factory
+from hpm.planning.mpc import MPC, ModelObjectiveFactory
 from hpm.precision import precision_name
 from hpm.seeding import derive_seed
 from hpm.specs import TrainConfig
+from hpm.world import WorldModel, save_world
 
 
 class TrainingError(RuntimeError):
@@ -99,6 +99,16 @@ def fit(world: WorldModel, optimizer: torch.optim.Optimizer, data: TransitionSet
     return {f"loss_{k}": float(np.mean(v)) for k, v in last.items()}
 
 
+def mpc_episodes(config: TrainConfig, iteration: int) -> tuple[list[dict[str, float]], list[int]]:
+    """The training settings and reset seeds of an iteration's MPC episodes (iteration >= 1),
+    drawn from the run's names: a peer or a diagnostic can replay the same initial states."""
+    rng = np.random.default_rng(derive_seed(config.base_seed, "train-collect", config.env, config.method,
+                                            config.seed, iteration))
+    chosen = rng.integers(len(config.train_settings), size=config.episodes_per_iteration)
+    settings = [config.train_settings[i] for i in chosen]
+    return settings, [int(s) for s in rng.integers(2**31, size=len(settings))]
+
+
 def checkpoint_key(config: TrainConfig, initial_data: Sequence[Episodes]) -> str:
     """What a checkpoint must match to be resumed: the config's fingerprint and a digest of the
     initial data (a config change that only changes the data, e.g. collect's episodes per
@@ -135,7 +145,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     resume_key = checkpoint_key(config, initial_data)
     if checkpoint_path.exists():
         try:
-            state = torch.load(checkpoint_path, map_location="cpu", weights_only=False)
+            state = load_torch(checkpoint_path)
         except Exception as error:  # a checkpoint is written atomically: unreadable means damaged
             raise TrainingError(f"checkpoint {checkpoint_path} is unreadable ({error}); "
                                 f"delete it to start this run afresh") from error
@@ -152,15 +162,11 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
         started = time.perf_counter()
         train_return = np.nan
         if iteration > 0:  # iteration 0's data is the collect stage's random episodes
-            rng = np.random.default_rng(derive_seed(config.base_seed, "train-collect", config.env, config.method,
-                                                    config.seed, iteration))
-            chosen = rng.integers(len(config.train_settings), size=config.episodes_per_iteration)
-            settings = [config.train_settings[i] for i in chosen]
-            seeds = [int(s) for s in rng.integers(2**31, size=len(settings))]
-            policy = MPC(model_objective_factory(world, config.env, config.particles, config.rows_per_pass,
+            settings, seeds = mpc_episodes(config, iteration)
+            policy = MPC(ModelObjectiveFactory(world, config.env, config.particles, config.rows_per_pass,
                                                  planner_dtype), config.planner, act_dim, device)
-            new = run_episodes(config.env, settings, config.episode_length, policy, seeds, config.history_length,
-                               split="train-mpc")
+            new = run_episodes(make_envs(config.env, settings, config.episode_length), policy, seeds,
+                               config.history_length, split="train-mpc")
             collected.extend(new)
             train_return = float(np.mean([e.rewards.sum() for e in new]))
         data = TransitionSet.from_episodes(list(initial_data) + collected, config.history_length).to(device)

@@ -33,7 +33,7 @@ planner:
   particles: 5
 evaluation:
   episodes_per_setting: 1
-  return_splits: [test, train]
+  return_splits: [test, heldout]
   prediction_horizons: [1, 5, 10]
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm]
 method_table:

@@ -25,7 +25,7 @@ planner:               # a small population and 3 x 3 epochs keep the run under 
   particles: 5
 evaluation:
   episodes_per_setting: 1
-  return_splits: [test]           # the unseen settings only: half the planning of [test, train]
+  return_splits: [test]           # the unseen settings only: half the planning of [test, heldout]
   prediction_horizons: [1, 5, 10]
 # The paper's four methods, the references, and all of Figure 5's ablations: k = 1..5 on
 # pendulum, the Euclidean similarity on pendulum and halfcheetah (config.yaml's method table).

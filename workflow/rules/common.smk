@@ -31,8 +31,4 @@ def model_fingerprint(wildcards):
     return pipeline.train_fingerprint(config, wildcards.env, wildcards.method, int(wildcards.seed))
 
 
-# The report rule's figures (hpm.artifacts), each with its caption (workflow/report/<caption>.rst).
-def report_figures():
-    return [(artifacts.pca_figure(env), "pca") for env in pipeline.embedded_envs(config)] + [
-        (name, name) for name in artifacts.REPORT_FIGURES
-    ]
+REPORT_FIGURES = artifacts.report_figures(pipeline.embedded_envs(config))  # name -> caption

@@ -47,7 +47,7 @@ rule prediction:
         horizons=" ".join(map(str, config["evaluation"]["prediction_horizons"])),
         fingerprint=model_fingerprint,
     shell:
-        "hpm prediction --model {input.model} --train-data {input.heldout}"
+        "hpm prediction --model {input.model} --heldout-data {input.heldout}"
         " --test-data {input.test} --horizons {params.horizons} --out {output} --fingerprint {params.fingerprint}"
         " --threads {threads} > {log} 2>&1"
 
@@ -72,7 +72,7 @@ rule embeddings:
         stride=config["evaluation"]["embedding_stride"],
         fingerprint=model_fingerprint,
     shell:
-        "hpm embeddings --model {input.model} --train-data {input.heldout}"
+        "hpm embeddings --model {input.model} --heldout-data {input.heldout}"
         " --test-data {input.test} --stride {params.stride} --out {output} --fingerprint {params.fingerprint}"
         " --threads {threads} > {log} 2>&1"
 
@@ -97,3 +97,21 @@ rule clustering:
     shell:
         "hpm clustering --embeddings {input} --seed {params.seed}"
         " --out {output.scores} --pca-out {output.pca} > {log} 2>&1"
+
+
+rule random_returns:
+    """The returns of the random-action episodes in an env's held-out and test data."""
+    input:
+        lambda w: pipeline.random_action_data(config, w.env),
+    output:
+        artifacts.RANDOM_RETURNS,
+    log:
+        artifacts.job_log("random_returns", "{env}"),
+    benchmark:
+        artifacts.benchmark("random_returns", "{env}")
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    shell:
+        "hpm random-returns --data {input} --out {output} > {log} 2>&1"

@@ -1,12 +1,11 @@
 rule report:
     """The paper's tables and figures across every run (Snakemake's --report shows them)."""
     input:
-        returns=lambda w: pipeline.run_files(config, artifacts.RETURNS),
+        returns=lambda w: pipeline.run_files(config, artifacts.RETURNS) + pipeline.random_returns_files(config),
         prediction=lambda w: pipeline.run_files(config, artifacts.PREDICTION),
         clustering=lambda w: pipeline.run_files(config, artifacts.CLUSTERING),
         pca=lambda w: pipeline.run_files(config, artifacts.PCA),
         logs=lambda w: pipeline.run_files(config, artifacts.TRAINING_LOG),
-        random=lambda w: pipeline.random_action_data(config),
     output:
         tables=[
             (
@@ -18,10 +17,16 @@ rule report:
             for ext in formats
         ],
         figures=[
-            report(f"{artifacts.FIGURES}/{name}.png", caption=f"../report/{caption}.rst", category="Figures")
-            for name, caption in report_figures()
+            report(
+                f"{artifacts.FIGURES}/{name}.{artifacts.FIGURE_FORMATS[0]}",
+                caption=f"../report/{caption}.rst",
+                category="Figures",
+            )
+            for name, caption in REPORT_FIGURES.items()
         ],
-        pdfs=[f"{artifacts.FIGURES}/{name}.pdf" for name, _ in report_figures()],
+        other_formats=[
+            f"{artifacts.FIGURES}/{name}.{ext}" for name in REPORT_FIGURES for ext in artifacts.FIGURE_FORMATS[1:]
+        ],
     log:
         artifacts.REPORT_LOG,
     benchmark:
@@ -38,5 +43,5 @@ rule report:
     shell:
         "hpm report --returns {input.returns} --prediction {input.prediction}"
         " --clustering {input.clustering} --pca {input.pca} --logs {input.logs}"
-        " --random-data {input.random} --envs {params.envs} --ablations '{params.ablations}'"
+        " --envs {params.envs} --ablations '{params.ablations}'"
         " --tables {params.tables} --figures {params.figures} > {log} 2>&1"

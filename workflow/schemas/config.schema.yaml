@@ -148,7 +148,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [train, test]}
+        items: {enum: [heldout, test]}  # fresh episodes in the training settings, and the test settings
       prediction_horizons:
         type: array
         minItems: 1

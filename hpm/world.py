@@ -1,5 +1,6 @@
 """A learned world model: the dynamics model with the method that supplies its context, and
-its model file (save_world, load_world)."""
+its model file (save_world, load_world). It sits above hpm.methods and hpm.models, which it
+joins; neither imports it."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from hpm.io import atomic_path
+from hpm.io import cpu_state, load_torch, save_torch
 from hpm.methods import Dims, Method, build_method
 from hpm.models.dynamics import DynamicsModel
 from hpm.specs import DynamicsConfig, TrainConfig
@@ -44,17 +45,6 @@ class WorldModel(nn.Module):
         return self.method.embedding(self, obs, histories, log_factors)
 
 
-def cpu_state(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    return {k: v.detach().cpu() for k, v in state.items()}
-
-
-def save_torch(state, path: Path) -> None:
-    """torch.save, atomically, and the same bytes for the same state: given a path, torch names
-    the archive's folder after the (temporary, random) file name; given a file, "archive"."""
-    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
-        torch.save(state, handle)
-
-
 def save_world(world: WorldModel, config: TrainConfig, path: Path) -> None:
     save_torch({"config": dataclasses.asdict(config), "dims": dataclasses.asdict(world.dims),
                 "state_dict": cpu_state(world.state_dict())}, path)
@@ -65,7 +55,7 @@ def load_world(path: str | Path, fingerprint: str | None = None) -> tuple[WorldM
     model that another training config wrote (a stale or copied file)."""
     path = Path(path)
     try:
-        saved = torch.load(path, map_location="cpu", weights_only=False)
+        saved = load_torch(path)
         config = TrainConfig.from_dict(saved["config"])
         world = WorldModel(Dims(**saved["dims"]), config.method_kind, config.method_options, config.dynamics)
         world.load_state_dict(saved["state_dict"])
