@@ -94,22 +94,23 @@ def _model_on_heldout_data(args: argparse.Namespace):
     return world, config, splits
 
 
+def _evaluate_on_heldout_data(args: argparse.Namespace, evaluate, **options) -> None:
+    """An evaluation of the model on both splits' held-out episodes, written to --out."""
+    world, config, splits = _model_on_heldout_data(args)
+    _write_csv(evaluate(config.env, config.method, config.seed, world, splits, history_length=config.history_length,
+                        **options), args.out)
+
+
 def _prediction(args: argparse.Namespace) -> None:
     from hpm.evaluation.prediction import evaluate_prediction
 
-    world, config, splits = _model_on_heldout_data(args)
-    table = evaluate_prediction(config.env, config.method, config.seed, world, splits, args.horizons,
-                                config.history_length)
-    _write_csv(table, args.out)
+    _evaluate_on_heldout_data(args, evaluate_prediction, horizons=args.horizons)
 
 
 def _embeddings(args: argparse.Namespace) -> None:
     from hpm.evaluation.embeddings import evaluate_embeddings
 
-    world, config, splits = _model_on_heldout_data(args)
-    table = evaluate_embeddings(config.env, config.method, config.seed, world, splits, config.history_length,
-                                args.stride)
-    _write_csv(table, args.out)
+    _evaluate_on_heldout_data(args, evaluate_embeddings, stride=args.stride)
 
 
 def _clustering(args: argparse.Namespace) -> None:

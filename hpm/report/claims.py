@@ -97,7 +97,8 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
         rows.append({"claim": claim, "statement": paper.CLAIMS[claim], "verdict": verdict, "evidence": evidence})
 
     # 1. HPM above RIA in returns, ant and halfcheetah
-    result = _returns_claim(summary, [(env, "", "hpm", "ria") for env in paper.CLAIM_ENVS["hpm_beats_ria_returns"]])
+    better, other = paper.CLAIM_METHODS["hpm_beats_ria_returns"]
+    result = _returns_claim(summary, [(env, "", better, other) for env in paper.CLAIM_ENVS["hpm_beats_ria_returns"]])
     add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
 
     # 2. HPM clusters best, per env with all four methods, on the split the paper scored

@@ -39,6 +39,8 @@ CLAIMS = {
     "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah "
                            "(Figure 5)",
 }
+# The methods a returns claim sets against each other (better, other), in the paper's words above.
+CLAIM_METHODS = {"hpm_beats_ria_returns": ("hpm", "ria")}
 # The envs each claim is judged in (the paper's words above).
 CLAIM_ENVS = {
     "hpm_beats_ria_returns": ("ant", "halfcheetah"),
