@@ -66,9 +66,9 @@ def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
     if error is None:
         return
     if error.validator == "additionalProperties":
-        unknown = sorted(set(options) - set(catalog.method_kind(kind).options))
-        raise ValueError(f"method kind {kind!r} has no option(s) {', '.join(unknown)}; "
-                         f"its options: {', '.join(catalog.KINDS[kind].options) or 'none'}")
+        known = catalog.method_kind(kind).options
+        raise ValueError(f"method kind {kind!r} has no option(s) {', '.join(sorted(set(options) - set(known)))}; "
+                         f"its options: {', '.join(known) or 'none'}")
     raise ValueError(f"method kind {kind!r} option '{_key(error.absolute_path)}': {error.message}")
 
 

@@ -32,6 +32,9 @@ class DynamicsConfig:
 
 
 PLANNER_KINDS = ("cem", "icem")  # CEM as the baselines plan; iCEM (hpm.planning.icem)
+ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
+
+
 def elites_problem(elites: int, population: int) -> str | None:
     """What is wrong with a planner's elites for its population (None: nothing); the config's
     check and CEMConfig's both ask this."""
@@ -45,9 +48,6 @@ def particles_problem(particles: int, ensemble_size: int) -> str | None:
     many; the config's check and the model rollout's both ask this."""
     return None if particles % ensemble_size == 0 else (
         f"{particles} is not a multiple of model.ensemble_size {ensemble_size}")
-
-
-ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
 
 
 @dataclass(frozen=True)

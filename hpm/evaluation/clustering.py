@@ -27,7 +27,6 @@ from sklearn.preprocessing import StandardScaler
 from hpm.settings import EVALUATION_SPLITS, parse_setting_id
 
 METRICS = {"ari": adjusted_rand_score, "ami": adjusted_mutual_info_score, "v_measure": v_measure_score}
-SPLITS = EVALUATION_SPLITS  # held-out episodes of the training settings, and the unseen settings
 FOLDS = 5
 # Every score column of the clustering stage's output, in order (the report's tables read them).
 SCORE_COLUMNS = (*METRICS, *(f"{m}_episode" for m in METRICS), "logreg_accuracy", "log_factor_r2")
@@ -92,10 +91,10 @@ def evaluate_clustering(embeddings: pd.DataFrame, seed: int = 0) -> tuple[pd.Dat
     columns = z_columns(embeddings)
     if not columns:
         raise ValueError("the embeddings table has no z columns (z0, z1, ...)")
-    unknown = sorted(set(embeddings["split"]) - set(SPLITS))
+    unknown = sorted(set(embeddings["split"]) - set(EVALUATION_SPLITS))
     if unknown:
         raise ValueError(f"the embeddings table has unknown split(s) {', '.join(map(repr, unknown))} "
-                         f"(known: {', '.join(SPLITS)})")
+                         f"(known: {', '.join(EVALUATION_SPLITS)})")
     keys = ["env", "method", "seed"]
     scores, coordinates = [], []
     for split, part in embeddings.groupby("split", sort=False):

@@ -15,10 +15,11 @@ import numpy as np
 import pandas as pd
 
 from hpm import artifacts, catalog
-from hpm.evaluation.clustering import METRICS, SCORE_COLUMNS, SPLITS  # METRICS: the paper's Table 3
+from hpm.evaluation.clustering import METRICS, SCORE_COLUMNS  # METRICS: the paper's Table 3
 from hpm.io import atomic_path
 from hpm.report import paper
 from hpm.report.stats import bootstrap_statistic_ci, iqm, mean_and_ci
+from hpm.settings import EVALUATION_SPLITS
 
 GAP_ENDS = (catalog.RANDOM, "true_dynamics")  # a learned agent's return is placed between these two
 
@@ -52,8 +53,8 @@ def no_scores() -> pd.DataFrame:
 
 
 def _check_split(split: str) -> None:
-    if split not in SPLITS:
-        raise ValueError(f"unknown split {split!r} (known: {', '.join(SPLITS)})")
+    if split not in EVALUATION_SPLITS:
+        raise ValueError(f"unknown split {split!r} (known: {', '.join(EVALUATION_SPLITS)})")
 
 
 def returns_by_setting(returns: pd.DataFrame) -> pd.DataFrame:
@@ -120,7 +121,7 @@ def paper_vs_measured(clustering: pd.DataFrame, split: str = paper.TABLE3_SPLIT)
     """The paper's Table 3 beside the measured means on `split` (with their 95% CI) and the
     difference; the other split and the per-episode scores of `split` beside them."""
     _check_split(split)
-    other = next(s for s in SPLITS if s != split)
+    other = next(s for s in EVALUATION_SPLITS if s != split)
     table = paper.table3()
 
     def measured(part_split: str, suffix: str = "") -> pd.DataFrame:
