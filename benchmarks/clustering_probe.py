@@ -58,7 +58,7 @@ def main() -> None:
                                    dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
     data = TransitionSet.from_episodes(train_files, config.history_length)
     world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)
-    optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
+    optimizer = loop.make_optimizer(world, config)
     started = time.perf_counter()
     losses = loop.fit(world, optimizer, data, config, np.random.default_rng(args.seed))
     seconds = time.perf_counter() - started

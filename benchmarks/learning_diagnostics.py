@@ -142,7 +142,7 @@ def main() -> None:
     act_dim = initial[0].actions.shape[1]
     trajectories = len(settings) * args.random_episodes + (args.iterations - 1) * args.episodes_per_iteration
     world = loop.build_world(config, initial[0].observations.shape[1], act_dim, trajectories)
-    optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+    optimizer = loop.make_optimizer(world, config)
     rollout = ModelRollout(world.dynamics, envs.env_class(args.env).reward, args.particles)
     collected, rows, gradient_steps = [], [], 0
     print(f"{'it':>3} {'trans':>6} {'steps':>7} {'return':>8} {'err1':>7} {'err10':>8} {'rand1':>7} {'rand10':>8} "

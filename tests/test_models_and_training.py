@@ -87,6 +87,31 @@ def test_a_fit_steps_flops_match_a_hand_count():
     assert fit_step_flops(world, optimizer, data, config, np.random.default_rng(0)) == hand
 
 
+def test_the_fits_fused_adam_follows_the_per_tensor_adam():
+    """make_optimizer's fused Adam takes the same steps as torch's per-tensor loop, to float
+    rounding, over a fit of CaDM (encoder, forward and backward models; no discrete choice such
+    as HPM's top-k or TMCL's winning head, where a last-bit difference may flip a choice)."""
+    rng = np.random.default_rng(0)
+    data = TransitionSet.from_episodes(linear_system_episodes(rng, np.eye(3) * 0.9, np.ones((3, 2)) * 0.1, 4, 40),
+                                       history_length=3)
+    config = training(method="cadm", method_kind="cadm", seed=0, base_seed=0, episode_length=40,
+                      train_settings=[{"mass": 1.0, "length": 1.0}], batch_size=40, epochs=10, weight_decay=1e-4,
+                      dynamics=dynamics(hidden=16, layers=2, ensemble_size=2))
+    states, initial = [], None
+    for make in (loop.make_optimizer, lambda w, c: torch.optim.Adam(w.parameters(), lr=c.learning_rate,
+                                                                     weight_decay=c.weight_decay, foreach=False)):
+        torch.manual_seed(0)
+        world = WorldModel(Dims(3, 2, 2, 3), "cadm", {}, config.dynamics)
+        initial = {k: v.clone() for k, v in world.state_dict().items()}
+        loop.fit(world, make(world, config), data, config, np.random.default_rng(0))
+        states.append(world.state_dict())
+    fused, per_tensor = states
+    assert not torch.allclose(fused["method.encoder.net.0.weight"], initial["method.encoder.net.0.weight"],
+                              atol=1e-3)  # the fit moved them
+    for name, value in per_tensor.items():
+        assert torch.allclose(fused[name], value, atol=1e-5, rtol=1e-5), name
+
+
 def tiny_config(**overrides):
     settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}]
     base = dict(env="pendulum", method="oracle", method_kind="oracle", seed=0, base_seed=0, episode_length=25,

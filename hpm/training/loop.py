@@ -43,6 +43,15 @@ def build_world(config: TrainConfig, obs_dim: int, act_dim: int, num_trajectorie
     return WorldModel(dims, config.method_kind, config.method_options, config.dynamics)
 
 
+def make_optimizer(world: WorldModel, config: TrainConfig) -> torch.optim.Optimizer:
+    """Adam over every parameter of the world (dynamics model and method). Fused: one kernel
+    updates each parameter in one pass instead of about ten elementwise passes per tensor, a
+    tenth of a small model's step on the CPU (docs/performance.md, "Fitting cost per method");
+    its updates differ from the per-tensor loop's in the last bit only, and are deterministic."""
+    return torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay,
+                            fused=True)
+
+
 class SegmentSampler:
     """Minibatches of trajectory segments, drawn independently per ensemble member (a
     bootstrap): pick trajectories uniformly, then `segments_per_trajectory` segments of
@@ -138,7 +147,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     obs_dim, act_dim = initial_data[0].observations.shape[1], initial_data[0].actions.shape[1]
     trajectories = sum(e.num_episodes for e in initial_data) + (config.iterations - 1) * config.episodes_per_iteration
     world = build_world(config, obs_dim, act_dim, trajectories).to(device)
-    optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay)
+    optimizer = make_optimizer(world, config)
     collected: list[Episodes] = []
     log_rows: list[dict[str, Any]] = []
     start_iteration = 0
