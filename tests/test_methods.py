@@ -18,7 +18,7 @@ from hpm.evaluation.clustering import cluster_scores
 from hpm.interaction import collect_random_episodes
 from hpm.methods import Batch, Dims
 from hpm.methods.hpm import environment_prototypes
-from hpm.methods.relational import direct_effect_distance, relational_loss, similarity
+from hpm.methods.relational import RelationHead, direct_effect_distance, relational_loss, similarity
 from hpm.models.dynamics import DynamicsModel
 from hpm.world import WorldModel
 from tests.test_models_and_training import tiny_config
@@ -69,6 +69,17 @@ def test_relational_loss_mask_leaves_out_pairs():
 
 
 # --- environment prototypes (Eq. 1) ------------------------------------------------------
+
+@pytest.mark.parametrize("hidden", [[], [8]])
+def test_relation_head_scores_every_pair_as_its_net_on_the_concatenated_pair(hidden):
+    torch.manual_seed(0)
+    head = RelationHead(3, hidden)
+    queries, keys = torch.randn(5, 3), torch.randn(4, 3)
+    logits = head(queries, keys)
+    for i in range(5):
+        for j in range(4):
+            assert torch.allclose(logits[i, j], head.net(torch.cat([queries[i], keys[j]]))[0], atol=1e-6)
+
 
 def test_environment_prototypes_are_the_mean_of_the_top_k_rows():
     prototypes = torch.tensor([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [4.0, 4.0]])

@@ -54,10 +54,16 @@ class RelationHead(nn.Module):
         self.net = mlp(2 * context_dim, list(hidden), 1, "relu")
 
     def forward(self, queries: torch.Tensor, keys: torch.Tensor) -> torch.Tensor:
-        """Logits (Q, K) for every pair of queries (Q, d) and keys (K, d)."""
-        q, k = len(queries), len(keys)
-        pairs = torch.cat([queries[:, None].expand(q, k, -1), keys[None].expand(q, k, -1)], dim=-1)
-        return self.net(pairs)[..., 0]
+        """Logits (Q, K) for every pair of queries (Q, d) and keys (K, d): net([z, c]).
+
+        The first layer is applied to each side once, W [z, c] + b = (W_z z + b) + W_c c, and
+        the two broadcast over the pairs, rather than to Q x K concatenated pairs (the same
+        function with (Q + K) / (Q K) of that layer's multiply-adds)."""
+        first, rest = self.net[0], self.net[1:]
+        d = queries.shape[-1]
+        hidden = (F.linear(queries, first.weight[:, :d], first.bias)[:, None]
+                  + F.linear(keys, first.weight[:, d:])[None])  # (Q, K, first layer's width)
+        return rest(hidden)[..., 0]
 
 
 def relational_loss(logits: torch.Tensor, positive: torch.Tensor, weight: torch.Tensor,
