@@ -3,13 +3,15 @@ costs at a data volume: the figures a preset's budget is sized from.
 
     python benchmarks/fit_cost.py --methods tmcl cadm ria hpm --transitions 40000 \
         --epochs 10 --iterations 2 [--hidden 200 --layers 4] [--threads 1] [--fit-epochs 1] \
-        [--similarity-refresh 10]
+        [--rounds 3] [--similarity-refresh 10]
 
 Fits on random-action data of `--env` (11 training settings, `--episodes` each) as the train
-stage does (the paper's config.yaml with the model size given), times `--fit-epochs` epochs
-over that data (4,400 transitions by default) after a warm-up epoch, and prints seconds per
-step, the steps of one epoch over `--transitions` transitions (the train stage's sampler:
-transitions / batch), and the fit time of `--iterations` x `--epochs` epochs at that volume.
+stage does (the paper's config.yaml with the model size given), times `--rounds` fits of
+`--fit-epochs` epochs over that data (4,400 transitions by default) after a warm-up epoch, and
+prints seconds per step of the fastest round (as the matmul reference is the fastest of its
+rounds: on a shared machine the slower rounds measure the neighbours), the steps of one epoch
+over `--transitions` transitions (the train stage's sampler: transitions / batch), and the fit
+time of `--iterations` x `--epochs` epochs at that volume.
 Per method also the matmul FLOPs of one step, forward and backward (hpm.training.cost: torch's
 FlopCounterMode over the warm-up epoch), the rate they run at, and that rate as a fraction of a
 float32 2048^2 matmul on the same threads in the same run (planner_throughput.matmul_rate).
@@ -50,6 +52,7 @@ def main() -> None:
     parser.add_argument("--layers", type=int, default=4)
     parser.add_argument("--fit-epochs", type=int, default=1,
                         help="timed epochs over the benchmark's data (4,400 transitions by default: 18 steps)")
+    parser.add_argument("--rounds", type=int, default=3, help="timed fits per method; the fastest is reported")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--similarity-refresh", type=int, default=None,
                         help="also time hpm with this similarity_refresh (as the method hpm_refresh<N>)")
@@ -75,15 +78,18 @@ def main() -> None:
                                        dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
         data = TransitionSet.from_episodes(files, config.history_length)
         world = loop.build_world(config, data.observations.shape[1], data.actions.shape[1], data.num_trajectories)
-        optimizer = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
+        optimizer = loop.make_optimizer(world, config)
         sampler = loop.SegmentSampler(data, config, world.dynamics.ensemble_size)
         steps_per_epoch = max(1, args.transitions // (sampler.trajectories_per_batch * sampler.per_trajectory
                                                       * sampler.segment_length))
         flops = fit_step_flops(world, optimizer, data, config, np.random.default_rng(0))  # and the warm-up epoch
-        started = time.perf_counter()
-        loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=args.fit_epochs), np.random.default_rng(1),
-                 iteration=1)
-        per_step = (time.perf_counter() - started) / (sampler.steps_per_epoch * args.fit_epochs)
+        fastest = float("inf")
+        for round_ in range(args.rounds):
+            started = time.perf_counter()
+            loop.fit(world, optimizer, data, dataclasses.replace(config, epochs=args.fit_epochs),
+                     np.random.default_rng(1 + round_), iteration=1)
+            fastest = min(fastest, time.perf_counter() - started)
+        per_step = fastest / (sampler.steps_per_epoch * args.fit_epochs)
         fit_seconds = per_step * steps_per_epoch * args.epochs * args.iterations
         rate = flops / per_step
         print(f"{method:>8} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "

@@ -6,11 +6,13 @@ trained model, with the model rows (candidate sequences x particles) each spends
         [--cem 200:50:5] [--icem 50:10:5 25:5:5] [--threads 1]
 
 A planner is population:elites:iterations at the paper's alpha and initial variance
-(config.yaml); iCEM with config.yaml's noise_beta, population_decay and keep_elites. With
+(config.yaml); iCEM with config.yaml's noise_beta, population_decay and keep_elites, or with the
+noise exponent of a fourth field (`--icem 90:18:3:0.5`). With
 --model, planning is in that trained model (its env, 20 particles unless --particles) and the
 true dynamics are not used; without, in each setting's true dynamics (rows = candidate
 sequences). Per (env, planner): the mean return over settings and seeds with a 95% bootstrap
-interval over seeds (hpm.report.stats), the rows per env step, and that as a fraction of CEM's.
+interval over seeds (hpm.report.stats), the rows per env step, and that as a fraction of the
+paper's CEM's (config.yaml's planner, 200 x 5 candidates).
 """
 
 from __future__ import annotations
@@ -32,9 +34,12 @@ from hpm.world import load_world
 
 
 def planner_of(text: str, kind: str, horizon: int, paper):
-    population, elites, iterations = (int(x) for x in text.split(":"))
+    """population:elites:iterations, and for iCEM optionally :noise_beta (else config.yaml's)."""
+    fields = text.split(":")
+    population, elites, iterations = (int(x) for x in fields[:3])
+    beta = {"noise_beta": float(fields[3])} if len(fields) > 3 else {}
     return pipeline.planner_config(paper, kind=kind, horizon=horizon, population=population, elites=elites,
-                                   iterations=iterations)
+                                   iterations=iterations, **beta)
 
 
 def rows_per_step(config, particles: int) -> int:
@@ -52,8 +57,9 @@ def main() -> None:
                         help="scale factors, every parameter of the env scaled alike")
     parser.add_argument("--episode-length", type=int, default=200)
     parser.add_argument("--horizon", type=int, default=30)
-    parser.add_argument("--cem", nargs="+", default=["200:50:5"], help="population:elites:iterations")
-    parser.add_argument("--icem", nargs="+", default=["50:10:5", "25:5:5"], help="population:elites:iterations")
+    parser.add_argument("--cem", nargs="*", default=["200:50:5"], help="population:elites:iterations")
+    parser.add_argument("--icem", nargs="*", default=["50:10:5", "25:5:5"],
+                        help="population:elites:iterations[:noise_beta]")
     parser.add_argument("--model", help="plan in this trained model (its env only) instead of the true dynamics")
     parser.add_argument("--particles", type=int, default=20)
     parser.add_argument("--threads", type=int, default=1)
@@ -69,12 +75,12 @@ def main() -> None:
     particles = args.particles if world is not None else 1
     print(f"{'model ' + args.model if world is not None else 'true dynamics'}; settings x{args.settings}, "
           f"{args.episode_length}-step episodes, horizon {args.horizon}, seeds {args.seeds}; {args.threads} thread(s)")
-    print(f"{'env':>12} {'planner':>16} {'rows/step':>10} {'of cem':>7} {'return':>9} {'95% interval':>20} {'s':>6}")
+    print(f"{'env':>12} {'planner':>20} {'rows/step':>10} {'of cem':>7} {'return':>9} {'95% interval':>20} {'s':>6}")
     for env in args.env:
         settings = [{name: factor for name in envs.env_class(env).parameters} for factor in args.settings]
         batch = make_envs(env, settings, args.episode_length)
         act_dim = batch[0].action_space.shape[0]
-        reference_rows = None
+        reference_rows = rows_per_step(pipeline.planner_config(paper), particles)  # the paper's CEM
         for label, cem in planners:
             started, per_seed = time.perf_counter(), []
             for seed in args.seeds:
@@ -87,9 +93,8 @@ def main() -> None:
                                         paper["model"]["history_length"])
                 per_seed.append(np.mean([e.rewards.sum() for e in episodes]))
             rows = rows_per_step(cem, particles)
-            reference_rows = reference_rows or rows
             stats = mean_and_ci(np.array(per_seed))
-            print(f"{env:>12} {label:>16} {rows:>10} {rows / reference_rows:>7.0%} {stats['mean']:>9.1f} "
+            print(f"{env:>12} {label:>20} {rows:>10} {rows / reference_rows:>7.0%} {stats['mean']:>9.1f} "
                   f"[{stats['ci_low']:>8.1f}, {stats['ci_high']:>8.1f}] {time.perf_counter() - started:>6.0f}",
                   flush=True)
 
