@@ -12,7 +12,7 @@ noise exponent of a fourth field (`--icem 90:18:3:0.5`). With
 true dynamics are not used; without, in each setting's true dynamics (rows = candidate
 sequences). Per (env, planner): the mean return over settings and seeds with a 95% bootstrap
 interval over seeds (hpm.report.stats), the rows per env step, and that as a fraction of the
-paper's CEM's (config.yaml's planner, 200 x 5 candidates).
+paper's CEM's (config.yaml's planner).
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ from hpm.world import load_world
 def planner_of(text: str, kind: str, horizon: int, paper):
     """population:elites:iterations, and for iCEM optionally :noise_beta (else config.yaml's)."""
     fields = text.split(":")
+    if len(fields) not in ((3, 4) if kind == "icem" else (3,)):
+        raise SystemExit(f"{kind} planner {text!r}: expected population:elites:iterations"
+                         + ("[:noise_beta]" if kind == "icem" else ""))
     population, elites, iterations = (int(x) for x in fields[:3])
     beta = {"noise_beta": float(fields[3])} if len(fields) > 3 else {}
     return pipeline.planner_config(paper, kind=kind, horizon=horizon, population=population, elites=elites,
@@ -80,7 +83,7 @@ def main() -> None:
         settings = [{name: factor for name in envs.env_class(env).parameters} for factor in args.settings]
         batch = make_envs(env, settings, args.episode_length)
         act_dim = batch[0].action_space.shape[0]
-        reference_rows = rows_per_step(pipeline.planner_config(paper), particles)  # the paper's CEM
+        reference_rows = rows_per_step(pipeline.planner_config(paper, kind="cem"), particles)  # the paper's
         for label, cem in planners:
             started, per_seed = time.perf_counter(), []
             for seed in args.seeds:

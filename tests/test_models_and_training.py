@@ -112,6 +112,19 @@ def test_the_fits_fused_adam_follows_the_per_tensor_adam():
         assert torch.allclose(fused[name], value, atol=1e-5, rtol=1e-5), name
 
 
+def test_a_checkpoint_of_the_per_tensor_adam_resumes_fused():
+    config = tiny_config()
+    world = WorldModel(Dims(3, 1, 2, 3), "vanilla", {}, config.dynamics)
+    per_tensor = torch.optim.Adam(world.parameters(), lr=config.learning_rate)
+    sum(p.sum() for p in world.parameters()).backward()
+    per_tensor.step()
+    resumed = loop.make_optimizer(world, config)
+    loop.load_optimizer_state(resumed, per_tensor.state_dict())
+    assert all(group["fused"] for group in resumed.param_groups)
+    resumed.step()  # the per-tensor state (moments, step counts) serves the fused kernel
+    assert int(resumed.state[next(world.parameters())]["step"]) == 2
+
+
 def tiny_config(**overrides):
     settings = [{"mass": 0.8, "length": 0.8}, {"mass": 1.2, "length": 1.2}]
     base = dict(env="pendulum", method="oracle", method_kind="oracle", seed=0, base_seed=0, episode_length=25,

@@ -58,7 +58,7 @@ class RelationHead(nn.Module):
 
         The first layer is applied to each side once, W [z, c] + b = (W_z z + b) + W_c c, and
         the two broadcast over the pairs, rather than to Q x K concatenated pairs (the same
-        function with (Q + K) / (Q K) of that layer's multiply-adds)."""
+        function with (Q + K) / (2 Q K) of that layer's multiply-adds)."""
         first, rest = self.net[0], self.net[1:]
         d = queries.shape[-1]
         hidden = (F.linear(queries, first.weight[:, :d], first.bias)[:, None]

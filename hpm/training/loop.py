@@ -45,11 +45,20 @@ def build_world(config: TrainConfig, obs_dim: int, act_dim: int, num_trajectorie
 
 def make_optimizer(world: WorldModel, config: TrainConfig) -> torch.optim.Optimizer:
     """Adam over every parameter of the world (dynamics model and method). Fused: one kernel
-    updates each parameter in one pass instead of about ten elementwise passes per tensor, a
-    tenth of a small model's step on the CPU (docs/performance.md, "Fitting cost per method");
-    its updates differ from the per-tensor loop's in the last bit only, and are deterministic."""
+    updates each parameter in one pass instead of about ten elementwise passes per tensor
+    (docs/performance.md, "Fitting cost per method"); its updates differ from the per-tensor
+    loop's in the last bit only, and are deterministic."""
     return torch.optim.Adam(world.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay,
                             fused=True)
+
+
+def load_optimizer_state(optimizer: torch.optim.Optimizer, state: dict) -> None:
+    """A checkpoint's optimizer state, resumed in make_optimizer's form: torch's load_state_dict
+    restores the saved options too, so a checkpoint of the per-tensor Adam would otherwise go on
+    per tensor."""
+    optimizer.load_state_dict(state)
+    for group in optimizer.param_groups:
+        group["fused"], group["foreach"] = True, None
 
 
 class SegmentSampler:
@@ -162,7 +171,7 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
             raise TrainingError(f"checkpoint {checkpoint_path} was written by another config or for other initial "
                                 f"data ({state['fingerprint']} != {resume_key}); move it away to start afresh")
         world.load_state_dict(state["world"])
-        optimizer.load_state_dict(state["optimizer"])
+        load_optimizer_state(optimizer, state["optimizer"])
         collected = [Episodes(**e) for e in state["collected"]]
         log_rows = state["log"]
         start_iteration = state["iteration"] + 1
