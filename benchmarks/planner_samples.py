@@ -79,11 +79,11 @@ def main() -> None:
     print(f"{'model ' + args.model if world is not None else 'true dynamics'}; settings x{args.settings}, "
           f"{args.episode_length}-step episodes, horizon {args.horizon}, seeds {args.seeds}; {args.threads} thread(s)")
     print(f"{'env':>12} {'planner':>20} {'rows/step':>10} {'of cem':>7} {'return':>9} {'95% interval':>20} {'s':>6}")
+    reference_rows = rows_per_step(pipeline.planner_config(paper, kind="cem"), particles)  # the paper's
     for env in args.env:
         settings = [{name: factor for name in envs.env_class(env).parameters} for factor in args.settings]
         batch = make_envs(env, settings, args.episode_length)
         act_dim = batch[0].action_space.shape[0]
-        reference_rows = rows_per_step(pipeline.planner_config(paper, kind="cem"), particles)  # the paper's
         for label, cem in planners:
             started, per_seed = time.perf_counter(), []
             for seed in args.seeds:

@@ -53,12 +53,13 @@ def make_optimizer(world: WorldModel, config: TrainConfig) -> torch.optim.Optimi
 
 
 def load_optimizer_state(optimizer: torch.optim.Optimizer, state: dict) -> None:
-    """A checkpoint's optimizer state, resumed in make_optimizer's form: torch's load_state_dict
-    restores the saved options too, so a checkpoint of the per-tensor Adam would otherwise go on
-    per tensor."""
+    """A checkpoint's optimizer state, resumed in the optimizer's own form (make_optimizer's):
+    torch's load_state_dict restores the saved implementation options too, so a checkpoint of
+    the per-tensor Adam would otherwise go on per tensor."""
+    form = [{key: group[key] for key in ("fused", "foreach")} for group in optimizer.param_groups]
     optimizer.load_state_dict(state)
-    for group in optimizer.param_groups:
-        group["fused"], group["foreach"] = True, None
+    for group, kept in zip(optimizer.param_groups, form, strict=True):
+        group.update(kept)
 
 
 class SegmentSampler:
