@@ -5,7 +5,7 @@ core learns as fast as the library a user would pick instead.
     python benchmarks/peer_pets.py --env pendulum halfcheetah --seeds 0 1 2 [--iterations 9] \
         [--episodes-per-iteration 5] [--random-episodes 1] [--epochs 50] [--episode-length 200] \
         [--hidden 128 --layers 3] [--horizon 15 --population 60 --elites 12 --cem-iterations 3 \
-        --particles 5] [--systems ours mbrl-lib] [--same-initial-states] [--out peer_pets.csv]
+        --particles 5] [--systems ours mbrl-lib] [--same-initial-states] [--out peer_pets.csv] [--keep DIR]
 
 Both: `--random-episodes` random-action episodes in the env at factor 1.0, then `--iterations`
 rounds of (fit the model on all data for `--epochs` epochs at batch 256 per member, then plan
@@ -26,6 +26,7 @@ docstring has the recipe; `--systems ours` runs this project's side alone, anywh
 from __future__ import annotations
 
 import argparse
+import contextlib
 import tempfile
 import time
 from pathlib import Path
@@ -83,10 +84,22 @@ def ours(env: str, seed: int, args) -> list[float]:
     config = our_config(env, seed, args)
     initial = [collect_random_episodes(env, "train", unit_setting(env), args.random_episodes, args.episode_length,
                                        seed)]
-    with tempfile.TemporaryDirectory() as run_dir:
+    with run_directory(args, "ours", seed) as run_dir:
         loop.train(config, initial, run_dir, threads=args.threads)
         log = pd.read_csv(Path(run_dir) / "log.csv")
     return log["train_return"].dropna().tolist()
+
+
+@contextlib.contextmanager
+def run_directory(args, system: str, seed: int):
+    """Where a run writes its model and logs: `--keep`/<system>/seed<seed>, kept, or a temporary one."""
+    if args.keep is None:
+        with tempfile.TemporaryDirectory() as run_dir:
+            yield run_dir
+        return
+    run_dir = Path(args.keep) / system / f"seed{seed}"
+    run_dir.mkdir(parents=True, exist_ok=True)
+    yield str(run_dir)
 
 
 def theirs(env_name: str, seed: int, args) -> list[float]:
@@ -140,7 +153,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
         return torch.zeros(len(next_obs), 1, dtype=torch.bool)
 
     torch.manual_seed(seed)
-    with tempfile.TemporaryDirectory() as work_dir:
+    with run_directory(args, "mbrl-lib", seed) as work_dir:  # kept: its last fit's model and data
         mbrl.algorithms.pets.train(env, no_termination, reward_fn, cfg, silent=False, work_dir=work_dir)
         episodes = pd.read_csv(Path(work_dir) / "results.csv")["episode_reward"].to_numpy()
     return [float(x) for x in episodes.reshape(args.iterations, args.episodes_per_iteration).mean(1)]
@@ -160,8 +173,15 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=50, help="per fit")
     add_model_and_planner_arguments(parser)
     parser.add_argument("--out", help="CSV of every learning curve")
+    parser.add_argument("--keep", help="keep each run's directory (models, logs) under this folder")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    if args.keep is not None:  # refused before any run, not after the first ones
+        for system in args.systems:
+            for seed in args.seeds:
+                kept = Path(args.keep) / system / f"seed{seed}"
+                if kept.exists() and any(kept.iterdir()):
+                    parser.error(f"--keep: {kept} is not empty; a kept run is not overwritten")
     run = {"ours": ours, "mbrl-lib": theirs}
     print(f"{args.random_episodes} random episode(s), then {args.iterations} x (fit {args.epochs} epochs, "
           f"{args.episodes_per_iteration} MPC episodes of {args.episode_length} steps); model {args.layers} x "

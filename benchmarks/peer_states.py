@@ -1,0 +1,125 @@
+r"""How hard the peer check's initial states are for the planner itself: each round's MPC episodes
+of `benchmarks/peer_pets.py` (this project's reset seeds, which `--same-initial-states` gives
+mbrl-lib too), planned in the true dynamics with the peer's CEM from several planner seeds, or
+(`--rollout-noise`) in the true dynamics with Gaussian noise on every predicted step, averaged
+over particles as a probabilistic model's rollouts are.
+
+    python benchmarks/peer_states.py --env pendulum --seeds 0 1 2 --rounds 8 9 [--planner-seeds 8] \
+        [--failure-below -1000] [--rollout-noise 0.01 0.01 0.1] [the model and planner sizes of peer_pets.py]
+
+Prints, per seed and round, each episode's initial state, its mean return over the planner seeds
+and how many of them end below `--failure-below` (for pendulum, about -1500 is a pendulum never
+swung up). A learned agent's round mean can then be read against what the true dynamics make of
+the same states with the same planner (docs/learning.md, "The peer check").
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import torch
+from learning_diagnostics import add_model_and_planner_arguments, planner_of  # beside this script
+from peer_pets import our_config, unit_setting
+
+from hpm import envs
+from hpm.config import DEFAULT_CONFIG, load_config
+from hpm.interaction import make_envs, run_episodes
+from hpm.planning.mpc import MPC, true_objective_factory
+from hpm.seeding import derive_seed
+from hpm.training import loop
+
+
+def noisy_true_objective_factory(env: str, settings, noise_std: torch.Tensor, particles: int):
+    """The true dynamics (an env with a torch step, e.g. pendulum) with Gaussian noise of
+    `noise_std` (per observation dim) added to every next observation, the return averaged over
+    `particles` noisy rollouts per candidate, as a probabilistic model's particles are; the
+    noise comes from each env's planner generator."""
+    cls = envs.env_class(env)
+    if cls.true_step is None:
+        raise SystemExit(f"--rollout-noise needs an env with a torch step function; {env} has none")
+    factors = {k: torch.tensor([[s[k]] for s in settings], dtype=torch.float32) for k in settings[0]}
+
+    def make(obs, histories, log_factors, generators):
+        def objective(actions):
+            n, p, horizon, act_dim = actions.shape
+            state = obs[:, None, None, :].expand(n, p, particles, obs.shape[-1]).reshape(n, p * particles, -1)
+            plans = actions[:, :, None].expand(n, p, particles, horizon, act_dim).reshape(n, p * particles,
+                                                                                           horizon, act_dim)
+            total = torch.zeros(n, p * particles, dtype=obs.dtype)
+            for t in range(horizon):
+                next_state = cls.true_step(state, plans[:, :, t], factors)
+                noise = torch.stack([torch.randn(next_state.shape[1:], generator=g) for g in generators])
+                next_state = next_state + noise * noise_std
+                total += cls.planning_reward(state, plans[:, :, t], next_state)
+                state = next_state
+            return total.reshape(n, p, particles).mean(-1)
+        return objective
+    return make
+
+
+class ReseededPlanner:
+    """An MPC whose samples come from generators seeded by (reset seed, planner seed) instead of
+    the reset seed alone: the same initial states, other draws of the planner."""
+
+    def __init__(self, mpc: MPC, planner_seed: int):
+        self.mpc, self.planner_seed = mpc, planner_seed
+
+    def reset(self, seeds):
+        self.mpc.reset([derive_seed(int(s), "planner", self.planner_seed) for s in seeds])
+
+    def act(self, obs, histories, log_factors):
+        return self.mpc.act(obs, histories, log_factors)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="pendulum")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="the peer runs' seeds")
+    parser.add_argument("--rounds", type=int, nargs="+", default=[8, 9])
+    parser.add_argument("--planner-seeds", type=int, default=8)
+    parser.add_argument("--failure-below", type=float, default=-1000.0)
+    parser.add_argument("--rollout-noise", type=float, nargs="+",
+                        help="plan in the true dynamics plus Gaussian noise of this std per observation dim, "
+                             "over --particles rollouts (e.g. pendulum: 0.01 0.01 0.1)")
+    parser.add_argument("--episode-length", type=int, default=200)
+    parser.add_argument("--iterations", type=int, default=9, help="as peer_pets.py's")
+    parser.add_argument("--episodes-per-iteration", type=int, default=5, help="as peer_pets.py's")
+    parser.add_argument("--epochs", type=int, default=50, help="as peer_pets.py's (part of the run's config)")
+    add_model_and_planner_arguments(parser)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    planner = planner_of(args, load_config(DEFAULT_CONFIG))
+    setting = unit_setting(args.env)
+    probe = make_envs(args.env, [setting], 1)[0]
+    act_dim, obs_dim = probe.action_space.shape[0], probe.observation_space.shape[0]
+    noise_std = None
+    if args.rollout_noise is not None:
+        if len(args.rollout_noise) != obs_dim:
+            parser.error(f"--rollout-noise: {len(args.rollout_noise)} values for {obs_dim} observation dims")
+        noise_std = torch.tensor(args.rollout_noise, dtype=torch.float32)
+    for seed in args.seeds:
+        config = our_config(args.env, seed, args)
+        for round_ in args.rounds:
+            _, reset_seeds = loop.mpc_episodes(config, round_)
+            settings = [setting] * len(reset_seeds)
+            if args.rollout_noise is None:
+                objective = true_objective_factory(args.env, settings)
+            else:
+                objective = noisy_true_objective_factory(args.env, settings, noise_std, args.particles)
+            returns = np.array([
+                [e.rewards.sum() for e in run_episodes(
+                    make_envs(args.env, settings, args.episode_length),
+                    ReseededPlanner(MPC(objective, planner, act_dim),
+                                    k), reset_seeds, history_length=1, split="probe")]
+                for k in range(args.planner_seeds)])  # (planner seeds, episodes)
+            initial = [make_envs(args.env, [setting], args.episode_length)[0].reset(seed=s)[0] for s in reset_seeds]
+            print(f"seed {seed} round {round_}:")
+            for i, obs in enumerate(initial):
+                print(f"  episode {i}: initial state {np.array2string(obs, precision=3)}  mean return "
+                      f"{returns[:, i].mean():8.1f}  below {args.failure_below:g}: "
+                      f"{int((returns[:, i] < args.failure_below).sum())} of {args.planner_seeds}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
