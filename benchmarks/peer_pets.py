@@ -84,20 +84,25 @@ def ours(env: str, seed: int, args) -> list[float]:
     config = our_config(env, seed, args)
     initial = [collect_random_episodes(env, "train", unit_setting(env), args.random_episodes, args.episode_length,
                                        seed)]
-    with run_directory(args, "ours", seed) as run_dir:
+    with run_directory(args, env, "ours", seed) as run_dir:
         loop.train(config, initial, run_dir, threads=args.threads)
         log = pd.read_csv(Path(run_dir) / "log.csv")
     return log["train_return"].dropna().tolist()
 
 
+def kept_directory(args, env: str, system: str, seed: int) -> Path:
+    """`--keep`/<env>/<system>/seed<seed>: one folder per run, so no run resumes or overwrites another's."""
+    return Path(args.keep) / env / system / f"seed{seed}"
+
+
 @contextlib.contextmanager
-def run_directory(args, system: str, seed: int):
-    """Where a run writes its model and logs: `--keep`/<system>/seed<seed>, kept, or a temporary one."""
+def run_directory(args, env: str, system: str, seed: int):
+    """Where a run writes its model and logs: `--keep`/<env>/<system>/seed<seed>, kept, or a temporary one."""
     if args.keep is None:
         with tempfile.TemporaryDirectory() as run_dir:
             yield run_dir
         return
-    run_dir = Path(args.keep) / system / f"seed{seed}"
+    run_dir = kept_directory(args, env, system, seed)
     run_dir.mkdir(parents=True, exist_ok=True)
     yield str(run_dir)
 
@@ -153,7 +158,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
         return torch.zeros(len(next_obs), 1, dtype=torch.bool)
 
     torch.manual_seed(seed)
-    with run_directory(args, "mbrl-lib", seed) as work_dir:  # kept: its last fit's model and data
+    with run_directory(args, env_name, "mbrl-lib", seed) as work_dir:  # kept: its last fit's model and data
         mbrl.algorithms.pets.train(env, no_termination, reward_fn, cfg, silent=False, work_dir=work_dir)
         episodes = pd.read_csv(Path(work_dir) / "results.csv")["episode_reward"].to_numpy()
     return [float(x) for x in episodes.reshape(args.iterations, args.episodes_per_iteration).mean(1)]
@@ -177,11 +182,10 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.keep is not None:  # refused before any run, not after the first ones
-        for system in args.systems:
-            for seed in args.seeds:
-                kept = Path(args.keep) / system / f"seed{seed}"
-                if kept.exists() and any(kept.iterdir()):
-                    parser.error(f"--keep: {kept} is not empty; a kept run is not overwritten")
+        for kept in (kept_directory(args, env, system, seed) for env in args.env for system in args.systems
+                     for seed in args.seeds):
+            if kept.exists() and any(kept.iterdir()):
+                parser.error(f"--keep: {kept} is not empty; a kept run is not overwritten")
     run = {"ours": ours, "mbrl-lib": theirs}
     print(f"{args.random_episodes} random episode(s), then {args.iterations} x (fit {args.epochs} epochs, "
           f"{args.episodes_per_iteration} MPC episodes of {args.episode_length} steps); model {args.layers} x "

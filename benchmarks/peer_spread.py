@@ -1,5 +1,5 @@
 r"""How much spread the two peers' pendulum models give their rollouts where the episodes start:
-the runs kept by `benchmarks/peer_pets.py --keep DIR` (this project's model after its last fit,
+the runs kept by `benchmarks/peer_pets.py --env pendulum --keep DIR` (this project's model after its last fit,
 mbrl-lib's after its last fit), at the hanging states the env resets to (angle within pi/8 of
 the bottom, angular velocity -0.2, 0, 0.2) and actions -1, 0, 1.
 
@@ -7,8 +7,10 @@ the bottom, angular velocity -0.2, 0, 0.2) and actions -1, 0, 1.
 
 Prints per system and seed, per observation dim (cos, sin, angular velocity) in the env's units:
 the predicted standard deviation of the next-state delta (the Gaussian heads', averaged over the
-members) and the spread of the members' mean predictions (their standard deviation). The
-particles of a rollout draw from the first and are carried apart by the second. Runs in the
+members), the spread of the members' mean predictions (their standard deviation), and the error
+of the members' mean prediction against the true step (root mean square). The particles of a
+rollout draw from the first and are carried apart by the second; the third is the model's bias
+there. Runs in the
 throwaway mbrl-lib venv (benchmarks/peer_mbrl.py's docstring has the recipe).
 """
 
@@ -20,6 +22,7 @@ from pathlib import Path
 
 import torch
 
+from hpm import envs
 from hpm.world import load_world
 
 ENSEMBLE = 5  # peer_pets.py's
@@ -71,16 +74,19 @@ def main() -> None:
     parser.add_argument("--layers", type=int, default=3)
     args = parser.parse_args()
     obs, actions = hanging_grid()
+    unit = {name: torch.ones(len(obs)) for name in envs.env_class("pendulum").parameters}
+    true_delta = envs.env_class("pendulum").true_step(obs, actions, unit) - obs
     for seed in args.seeds:
         for system in ("ours", "mbrl-lib"):
-            run_dir = Path(args.keep) / system / f"seed{seed}"
+            run_dir = Path(args.keep) / "pendulum" / system / f"seed{seed}"  # peer_pets.py's layout
             if not run_dir.is_dir():
                 parser.error(f"--keep: no kept run {run_dir}")
             mean, std = ours(run_dir, obs, actions) if system == "ours" else theirs(run_dir, obs, actions, args)
             predicted = " ".join(f"{x:.4f}" for x in std.mean((0, 1)).tolist())
             spread = " ".join(f"{x:.4f}" for x in mean.std(0).mean(0).tolist())
+            error = " ".join(f"{x:.4f}" for x in (mean.mean(0) - true_delta).pow(2).mean(0).sqrt().tolist())
             print(f"seed {seed} {system:8s} predicted std (cos, sin, ang. velocity) {predicted}   "
-                  f"members' spread {spread}")
+                  f"members' spread {spread}   error of the mean {error}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 r"""How hard the peer check's initial states are for the planner itself: each round's MPC episodes
 of `benchmarks/peer_pets.py` (this project's reset seeds, which `--same-initial-states` gives
-mbrl-lib too), planned in the true dynamics with the peer's CEM from several planner seeds, or
+mbrl-lib too), planned in the true dynamics with this project's CEM at the peer's sizes (the
+same planner as mbrl-lib's CEMOptimizer there: docs/learning.md) from several planner seeds, or
 (`--rollout-noise`) in the true dynamics with Gaussian noise on every predicted step, averaged
 over particles as a probabilistic model's rollouts are.
 
@@ -36,8 +37,6 @@ def noisy_true_objective_factory(env: str, settings, noise_std: torch.Tensor, pa
     `particles` noisy rollouts per candidate, as a probabilistic model's particles are; the
     noise comes from each env's planner generator."""
     cls = envs.env_class(env)
-    if cls.true_step is None:
-        raise SystemExit(f"--rollout-noise needs an env with a torch step function; {env} has none")
     factors = {k: torch.tensor([[s[k]] for s in settings], dtype=torch.float32) for k in settings[0]}
 
     def make(obs, histories, log_factors, generators):
@@ -88,6 +87,12 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=50, help="as peer_pets.py's (part of the run's config)")
     add_model_and_planner_arguments(parser)
     args = parser.parse_args()
+    if not all(1 <= r <= args.iterations for r in args.rounds):
+        parser.error(f"--rounds: {args.rounds}; the peer runs' MPC rounds are 1 to --iterations ({args.iterations})")
+    if args.planner_seeds < 1:
+        parser.error(f"--planner-seeds: {args.planner_seeds}; at least 1")
+    if args.rollout_noise is not None and envs.env_class(args.env).true_step is None:
+        parser.error(f"--rollout-noise needs an env with a torch step function; {args.env} has none")
     torch.set_num_threads(args.threads)
     planner = planner_of(args, load_config(DEFAULT_CONFIG))
     setting = unit_setting(args.env)
