@@ -29,9 +29,11 @@ ENSEMBLE = 5  # peer_pets.py's
 
 
 def hanging_grid() -> tuple[torch.Tensor, torch.Tensor]:
-    """Observations (cos, sin, angular velocity) and actions over the reset range."""
-    rows = [(t, v, a) for t in torch.linspace(7 * math.pi / 8, 9 * math.pi / 8, 9).tolist()
-            for v in (-0.2, 0.0, 0.2) for a in (-1.0, 0.0, 1.0)]
+    """Observations (cos, sin, angular velocity) and actions over the env's reset range."""
+    pendulum = envs.env_class("pendulum")
+    speed = pendulum.start_speed
+    rows = [(t, v, a) for t in torch.linspace(*pendulum.start_angles, 9).tolist()
+            for v in (-speed, 0.0, speed) for a in (-1.0, 0.0, 1.0)]
     obs = torch.tensor([[math.cos(t), math.sin(t), v] for t, v, _ in rows])
     return obs, torch.tensor([[a] for *_, a in rows])
 

@@ -27,6 +27,7 @@ from hpm import envs
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.interaction import make_envs, run_episodes
 from hpm.planning.mpc import MPC, true_objective_factory
+from hpm.planning.rollouts import TrueRollout
 from hpm.seeding import derive_seed
 from hpm.training import loop
 
@@ -37,22 +38,18 @@ def noisy_true_objective_factory(env: str, settings, noise_std: torch.Tensor, pa
     `particles` noisy rollouts per candidate, as a probabilistic model's particles are; the
     noise comes from each env's planner generator."""
     cls = envs.env_class(env)
-    factors = {k: torch.tensor([[s[k]] for s in settings], dtype=torch.float32) for k in settings[0]}
 
     def make(obs, histories, log_factors, generators):
-        def objective(actions):
-            n, p, horizon, act_dim = actions.shape
-            state = obs[:, None, None, :].expand(n, p, particles, obs.shape[-1]).reshape(n, p * particles, -1)
-            plans = actions[:, :, None].expand(n, p, particles, horizon, act_dim).reshape(n, p * particles,
-                                                                                           horizon, act_dim)
-            total = torch.zeros(n, p * particles, dtype=obs.dtype)
-            for t in range(horizon):
-                next_state = cls.true_step(state, plans[:, :, t], factors)
-                noise = torch.stack([torch.randn(next_state.shape[1:], generator=g) for g in generators])
-                next_state = next_state + noise * noise_std
-                total += cls.planning_reward(state, plans[:, :, t], next_state)
-                state = next_state
-            return total.reshape(n, p, particles).mean(-1)
+        def noisy_step(state, action, factors):
+            next_state = cls.true_step(state, action, factors)
+            return next_state + torch.stack([torch.randn(next_state.shape[1:], generator=g)
+                                             for g in generators]) * noise_std
+
+        rollout = TrueRollout(noisy_step, cls.planning_reward, settings)
+
+        def objective(actions):  # each candidate's particles side by side, then their mean
+            n, p = actions.shape[:2]
+            return rollout.returns(obs, actions.repeat_interleave(particles, dim=1)).reshape(n, p, particles).mean(-1)
         return objective
     return make
 
@@ -112,15 +109,13 @@ def main() -> None:
                 objective = true_objective_factory(args.env, settings)
             else:
                 objective = noisy_true_objective_factory(args.env, settings, noise_std, args.particles)
-            returns = np.array([
-                [e.rewards.sum() for e in run_episodes(
-                    make_envs(args.env, settings, args.episode_length),
-                    ReseededPlanner(MPC(objective, planner, act_dim),
-                                    k), reset_seeds, history_length=1, split="probe")]
-                for k in range(args.planner_seeds)])  # (planner seeds, episodes)
-            initial = [make_envs(args.env, [setting], args.episode_length)[0].reset(seed=s)[0] for s in reset_seeds]
+            runs = [run_episodes(make_envs(args.env, settings, args.episode_length),
+                                 ReseededPlanner(MPC(objective, planner, act_dim), k), reset_seeds,
+                                 history_length=1, split="probe")
+                    for k in range(args.planner_seeds)]
+            returns = np.array([[e.rewards.sum() for e in episodes] for episodes in runs])  # (planner seeds, episodes)
             print(f"seed {seed} round {round_}:")
-            for i, obs in enumerate(initial):
+            for i, obs in enumerate(e.observations[0] for e in runs[0]):  # the same initial states in every run
                 print(f"  episode {i}: initial state {np.array2string(obs, precision=3)}  mean return "
                       f"{returns[:, i].mean():8.1f}  below {args.failure_below:g}: "
                       f"{int((returns[:, i] < args.failure_below).sum())} of {args.planner_seeds}", flush=True)

@@ -17,6 +17,8 @@ class PendulumEnv(PerturbedEnv):
     base_clips_actions = True  # Pendulum-v1 clips the torque to [-2, 2], i.e. the action to [-1, 1]
     # Pendulum-v1's constants, for the analytic dynamics below (a test checks them against the env).
     gravity, dt, max_speed, original_mass, original_length = 10.0, 0.05, 8.0, 1.0, 1.0
+    # The hanging start: angle uniform in start_angles (pi is straight down), speed in +-start_speed.
+    start_angles, start_speed = (7 * math.pi / 8, 9 * math.pi / 8), 0.2
 
     def _make_base(self):
         return gymnasium.make("Pendulum-v1").unwrapped
@@ -26,7 +28,7 @@ class PendulumEnv(PerturbedEnv):
         # Hanging start, as in the baselines (a swing-up task), not Pendulum-v1's uniform angle.
         rng = self.base.np_random
         self.base.state = np.array(
-            [rng.uniform(7 * math.pi / 8, 9 * math.pi / 8), rng.uniform(-0.2, 0.2)], dtype=np.float64
+            [rng.uniform(*self.start_angles), rng.uniform(-self.start_speed, self.start_speed)], dtype=np.float64
         )
         return base_obs
 
