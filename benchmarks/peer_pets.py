@@ -107,6 +107,15 @@ def run_directory(args, env: str, system: str, seed: int):
     yield str(run_dir)
 
 
+def mbrl_cem_config(args) -> dict:
+    """mbrl-lib's CEMOptimizer at the arguments' sizes, with the paper's momentum: our CEM's settings."""
+    return {"_target_": "mbrl.planning.CEMOptimizer", "num_iterations": args.cem_iterations,
+            "elite_ratio": args.elites / args.population, "population_size": args.population,
+            "alpha": pipeline.planner_config(load_config(DEFAULT_CONFIG)).alpha,
+            "lower_bound": "???", "upper_bound": "???", "return_mean_elites": True,
+            "device": "cpu", "clipped_normal": False}
+
+
 def theirs(env_name: str, seed: int, args) -> list[float]:
     """mbrl-lib's PETS at the same sizes and schedule."""
     import mbrl.algorithms.pets
@@ -130,11 +139,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
                 "_target_": "mbrl.planning.TrajectoryOptimizerAgent", "_recursive_": False,
                 "action_lb": [-1.0] * act_dim, "action_ub": [1.0] * act_dim, "planning_horizon": args.horizon,
                 "replan_freq": 1, "verbose": False,
-                "optimizer_cfg": {"_target_": "mbrl.planning.CEMOptimizer", "num_iterations": args.cem_iterations,
-                                  "elite_ratio": args.elites / args.population, "population_size": args.population,
-                                  "alpha": pipeline.planner_config(load_config(DEFAULT_CONFIG)).alpha,
-                                  "lower_bound": "???", "upper_bound": "???", "return_mean_elites": True,
-                                  "device": "cpu", "clipped_normal": False},
+                "optimizer_cfg": mbrl_cem_config(args),
             },
         },
         "dynamics_model": {

@@ -3,10 +3,14 @@ of `benchmarks/peer_pets.py` (this project's reset seeds, which `--same-initial-
 mbrl-lib too), planned in the true dynamics with this project's CEM at the peer's sizes (the
 same planner as mbrl-lib's CEMOptimizer there: docs/learning.md) from several planner seeds, or
 (`--rollout-noise`) in the true dynamics with Gaussian noise on every predicted step, averaged
-over particles as a probabilistic model's rollouts are.
+over particles as a probabilistic model's rollouts are. `--planner mbrl-lib` plans in the true
+dynamics with mbrl-lib's own TrajectoryOptimizerAgent and CEMOptimizer at the same settings
+instead (run it in the throwaway venv of benchmarks/peer_mbrl.py): whether a state is hard for
+CEM at these settings or for this project's implementation of it.
 
     python benchmarks/peer_states.py --env pendulum --seeds 0 1 2 --rounds 8 9 [--planner-seeds 8] \
-        [--failure-below -1000] [--rollout-noise 0.01 0.01 0.1] [the model and planner sizes of peer_pets.py]
+        [--failure-below -1000] [--rollout-noise 0.01 0.01 0.1 | --planner mbrl-lib] \
+        [the model and planner sizes of peer_pets.py]
 
 Prints, per seed and round, each episode's initial state, its mean return over the planner seeds
 and how many of them end below `--failure-below` (for pendulum, about -1500 is a pendulum never
@@ -21,7 +25,7 @@ import argparse
 import numpy as np
 import torch
 from learning_diagnostics import add_model_and_planner_arguments, planner_of  # beside this script
-from peer_pets import our_config, unit_setting
+from peer_pets import mbrl_cem_config, our_config, unit_setting
 
 from hpm import envs
 from hpm.config import DEFAULT_CONFIG, load_config
@@ -68,6 +72,42 @@ class ReseededPlanner:
         return self.mpc.act(obs, histories, log_factors)
 
 
+class MbrlLibTruePlanner:
+    """mbrl-lib's TrajectoryOptimizerAgent with its CEMOptimizer (the peer's settings), one agent
+    per env, each planning in its env's true dynamics; agent i's samples come from a torch
+    random state seeded by (reset seed, planner seed), kept apart from the others' (mbrl-lib
+    draws from torch's global generator)."""
+
+    def __init__(self, env: str, settings, act_dim: int, args, planner_seed: int):
+        import mbrl.planning
+        import omegaconf
+
+        cls = envs.env_class(env)
+        self.rollouts = [TrueRollout(cls.true_step, cls.planning_reward, [s]) for s in settings]
+        self.agents = [mbrl.planning.TrajectoryOptimizerAgent(omegaconf.OmegaConf.create(mbrl_cem_config(args)),
+                                                              [-1.0] * act_dim, [1.0] * act_dim,
+                                                              planning_horizon=args.horizon, replan_freq=1)
+                       for _ in settings]
+        self.planner_seed, self.random_states = planner_seed, []
+
+    def reset(self, seeds):
+        self.random_states = []
+        for agent, rollout, seed in zip(self.agents, self.rollouts, seeds, strict=True):
+            agent.reset()
+            agent.set_trajectory_eval_fn(lambda obs, actions, rollout=rollout: rollout.returns(
+                torch.as_tensor(obs, dtype=torch.float32)[None], actions.float()[None])[0])
+            torch.manual_seed(derive_seed(int(seed), "planner", self.planner_seed))
+            self.random_states.append(torch.get_rng_state())
+
+    def act(self, obs, histories, log_factors):
+        actions = []
+        for i, agent in enumerate(self.agents):
+            torch.set_rng_state(self.random_states[i])
+            actions.append(torch.as_tensor(agent.act(obs[i].numpy()), dtype=torch.float32))
+            self.random_states[i] = torch.get_rng_state()
+        return torch.stack(actions)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="pendulum")
@@ -78,6 +118,8 @@ def main() -> None:
     parser.add_argument("--rollout-noise", type=float, nargs="+",
                         help="plan in the true dynamics plus Gaussian noise of this std per observation dim, "
                              "over --particles rollouts (e.g. pendulum: 0.01 0.01 0.1)")
+    parser.add_argument("--planner", choices=["ours", "mbrl-lib"], default="ours",
+                        help="whose CEM plans in the true dynamics (mbrl-lib: its TrajectoryOptimizerAgent)")
     parser.add_argument("--episode-length", type=int, default=200)
     parser.add_argument("--iterations", type=int, default=9, help="as peer_pets.py's")
     parser.add_argument("--episodes-per-iteration", type=int, default=5, help="as peer_pets.py's")
@@ -90,6 +132,8 @@ def main() -> None:
         parser.error(f"--planner-seeds: {args.planner_seeds}; at least 1")
     if args.rollout_noise is not None and envs.env_class(args.env).true_step is None:
         parser.error(f"--rollout-noise needs an env with a torch step function; {args.env} has none")
+    if args.planner == "mbrl-lib" and (args.rollout_noise is not None or envs.env_class(args.env).true_step is None):
+        parser.error("--planner mbrl-lib plans in the noiseless true dynamics of an env with a torch step function")
     torch.set_num_threads(args.threads)
     planner = planner_of(args, load_config(DEFAULT_CONFIG))
     setting = unit_setting(args.env)
@@ -109,10 +153,10 @@ def main() -> None:
                 objective = true_objective_factory(args.env, settings)
             else:
                 objective = noisy_true_objective_factory(args.env, settings, noise_std, args.particles)
-            runs = [run_episodes(make_envs(args.env, settings, args.episode_length),
-                                 ReseededPlanner(MPC(objective, planner, act_dim), k), reset_seeds,
-                                 history_length=1, split="probe")
-                    for k in range(args.planner_seeds)]
+            planners = [MbrlLibTruePlanner(args.env, settings, act_dim, args, k) if args.planner == "mbrl-lib"
+                        else ReseededPlanner(MPC(objective, planner, act_dim), k) for k in range(args.planner_seeds)]
+            runs = [run_episodes(make_envs(args.env, settings, args.episode_length), policy, reset_seeds,
+                                 history_length=1, split="probe") for policy in planners]
             returns = np.array([[e.rewards.sum() for e in episodes] for episodes in runs])  # (planner seeds, episodes)
             print(f"seed {seed} round {round_}:")
             for i, obs in enumerate(e.observations[0] for e in runs[0]):  # the same initial states in every run
