@@ -116,6 +116,15 @@ def mbrl_cem_config(args) -> dict:
             "device": "cpu", "clipped_normal": False}
 
 
+def mbrl_model_config(args, in_size: int | str = "???", out_size: int | str = "???") -> dict:
+    """mbrl-lib's GaussianMLP at the arguments' sizes: our model's (ensemble of 5, SiLU, learned
+    log-variance bounds); PETS fills in the sizes itself, a loader of a kept model gives them."""
+    return {"_target_": "mbrl.models.GaussianMLP", "_recursive_": False, "device": "cpu", "num_layers": args.layers,
+            "in_size": in_size, "out_size": out_size, "ensemble_size": 5, "hid_size": args.hidden,
+            "deterministic": False, "propagation_method": "fixed_model", "learn_logvar_bounds": True,
+            "activation_fn_cfg": {"_target_": "torch.nn.SiLU"}}
+
+
 def theirs(env_name: str, seed: int, args) -> list[float]:
     """mbrl-lib's PETS at the same sizes and schedule."""
     import mbrl.algorithms.pets
@@ -142,12 +151,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
                 "optimizer_cfg": mbrl_cem_config(args),
             },
         },
-        "dynamics_model": {
-            "_target_": "mbrl.models.GaussianMLP", "_recursive_": False, "device": "cpu", "num_layers": args.layers,
-            "in_size": "???", "out_size": "???", "ensemble_size": 5, "hid_size": args.hidden, "deterministic": False,
-            "propagation_method": "fixed_model", "learn_logvar_bounds": True,
-            "activation_fn_cfg": {"_target_": "torch.nn.SiLU"},
-        },
+        "dynamics_model": mbrl_model_config(args),
         "overrides": {
             "trial_length": args.episode_length, "num_steps": args.iterations * batch, "model_lr": 1e-3,
             "model_wd": 0.0, "model_batch_size": BATCH, "validation_ratio": 0.0, "freq_train_model": batch,

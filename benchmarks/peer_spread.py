@@ -21,11 +21,10 @@ import math
 from pathlib import Path
 
 import torch
+from peer_pets import kept_directory, mbrl_model_config  # beside this script
 
 from hpm import envs
 from hpm.world import load_world
-
-ENSEMBLE = 5  # peer_pets.py's
 
 
 def hanging_grid() -> tuple[torch.Tensor, torch.Tensor]:
@@ -51,14 +50,12 @@ def ours(run_dir: Path, obs: torch.Tensor, actions: torch.Tensor) -> tuple[torch
 
 def theirs(run_dir: Path, obs: torch.Tensor, actions: torch.Tensor, args) -> tuple[torch.Tensor, torch.Tensor]:
     """The same from mbrl-lib's saved GaussianMLP and input normaliser (targets are raw deltas)."""
-    import mbrl.models
+    import hydra.utils
     import mbrl.util.math
+    import omegaconf
 
     inputs = obs.shape[1] + actions.shape[1]
-    model = mbrl.models.GaussianMLP(in_size=inputs, out_size=obs.shape[1], device="cpu", num_layers=args.layers,
-                                    ensemble_size=ENSEMBLE, hid_size=args.hidden, deterministic=False,
-                                    propagation_method="fixed_model", learn_logvar_bounds=True,
-                                    activation_fn_cfg={"_target_": "torch.nn.SiLU"})
+    model = hydra.utils.instantiate(omegaconf.OmegaConf.create(mbrl_model_config(args, inputs, obs.shape[1])))
     model.load(run_dir)
     normalizer = mbrl.util.math.Normalizer(inputs, "cpu", dtype=torch.double)
     normalizer.load(run_dir)
@@ -80,7 +77,7 @@ def main() -> None:
     true_delta = envs.env_class("pendulum").true_step(obs, actions, unit) - obs
     for seed in args.seeds:
         for system in ("ours", "mbrl-lib"):
-            run_dir = Path(args.keep) / "pendulum" / system / f"seed{seed}"  # peer_pets.py's layout
+            run_dir = kept_directory(args, "pendulum", system, seed)
             if not run_dir.is_dir():
                 parser.error(f"--keep: no kept run {run_dir}")
             mean, std = ours(run_dir, obs, actions) if system == "ours" else theirs(run_dir, obs, actions, args)

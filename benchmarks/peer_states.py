@@ -130,10 +130,13 @@ def main() -> None:
         parser.error(f"--rounds: {args.rounds}; the peer runs' MPC rounds are 1 to --iterations ({args.iterations})")
     if args.planner_seeds < 1:
         parser.error(f"--planner-seeds: {args.planner_seeds}; at least 1")
-    if args.rollout_noise is not None and envs.env_class(args.env).true_step is None:
+    has_torch_step = envs.env_class(args.env).true_step is not None
+    if args.rollout_noise is not None and not has_torch_step:
         parser.error(f"--rollout-noise needs an env with a torch step function; {args.env} has none")
-    if args.planner == "mbrl-lib" and (args.rollout_noise is not None or envs.env_class(args.env).true_step is None):
-        parser.error("--planner mbrl-lib plans in the noiseless true dynamics of an env with a torch step function")
+    if args.planner == "mbrl-lib" and not has_torch_step:
+        parser.error(f"--planner mbrl-lib needs an env with a torch step function; {args.env} has none")
+    if args.planner == "mbrl-lib" and args.rollout_noise is not None:
+        parser.error("--planner mbrl-lib plans in the noiseless true dynamics: drop --rollout-noise")
     torch.set_num_threads(args.threads)
     planner = planner_of(args, load_config(DEFAULT_CONFIG))
     setting = unit_setting(args.env)
