@@ -35,7 +35,16 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
     with open(schema_path) as handle:
         schema = yaml.safe_load(handle)
     defs = schema["$defs"]
-    schema["properties"]["planner"]["properties"]["kind"]["enum"] = list(specs.PLANNER_KINDS)
+    planner = schema["properties"]["planner"]["properties"]
+    planner["kind"]["enum"] = list(specs.PLANNER_KINDS)
+    # an env's planner overrides take the planner's own keys, checked as strictly; precision is
+    # a job option, not per env
+    overridable = {key: value for key, value in planner.items() if key not in ("precision", "by_env")}
+    planner["by_env"].update({
+        "type": "object", "additionalProperties": False,
+        "properties": {env: {"type": "object", "additionalProperties": False, "properties": overridable}
+                       for env in catalog.ENV_NAMES},
+    })
     defs["env_name"] = {"enum": list(catalog.ENV_NAMES)}
     defs["per_env_positive_int"] = {
         "type": "object", "additionalProperties": False, "required": list(catalog.ENV_NAMES),
@@ -107,16 +116,29 @@ def _check_relations(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
     planner, model = config["planner"], config["model"]
-    problem = specs.elites_problem(planner["elites"], planner["population"])
-    if problem:
-        raise ConfigError(f"invalid config: config key 'planner.elites': {problem}")
     try:
         precision.check_precision_config(planner["precision"], config["device"])
     except ValueError as error:
         raise ConfigError(f"invalid config: {error}") from None
-    problem = specs.particles_problem(planner["particles"], model["ensemble_size"])
-    if problem:
-        raise ConfigError(f"invalid config: config key 'planner.particles': {problem}")
+    for env in [None, *planner.get("by_env", {})]:
+        # every env's planner as its runs get it; a problem is named where its value was set
+        resolved, overrides = planner_of(config, env), planner.get("by_env", {}).get(env, {})
+        prefix = {name: f"planner.by_env.{env}" if name in overrides else "planner" for name in resolved}
+        problem = specs.elites_problem(resolved["elites"], resolved["population"])
+        if problem:
+            named = "population" if "population" in overrides and "elites" not in overrides else "elites"
+            raise ConfigError(f"invalid config: config key '{prefix[named]}.{named}': {problem}")
+        problem = specs.particles_problem(resolved["particles"], model["ensemble_size"])
+        if problem:
+            raise ConfigError(f"invalid config: config key '{prefix['particles']}.particles': {problem}")
+
+
+def planner_of(config: Mapping[str, Any], env: str | None) -> dict[str, Any]:
+    """The planner keys that `env`'s runs get: `planner` with its `by_env` entry for `env`
+    applied (None: the planner as written, without any env's entry)."""
+    planner = dict(config["planner"])
+    overrides = planner.pop("by_env", {})
+    return {**planner, **(overrides.get(env, {}) if env is not None else {})}
 
 
 def load_config(*paths: str | Path) -> dict[str, Any]:

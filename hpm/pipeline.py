@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from hpm import artifacts, catalog
+from hpm.config import planner_of
 from hpm.settings import EVALUATION_SPLITS, SPLIT_FACTORS, setting_id, settings_of
 from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
 
@@ -143,9 +144,9 @@ def evaluation_targets(config: Mapping) -> list[str]:
             if run_has(config, method, template)]
 
 
-def _model_and_planner(config: Mapping) -> dict[str, Any]:
+def _model_and_planner(config: Mapping, env: str | None = None) -> dict[str, Any]:
     model = dict(config["model"])
-    planner = dict(config["planner"])
+    planner = planner_of(config, env)
     planner.pop("precision")  # how, not what: a job option (--precision), like `device`
     return {
         "history_length": model.pop("history_length"),
@@ -168,7 +169,7 @@ def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, A
         "seed": int(seed), "base_seed": int(config["base_seed"]),
         "episode_length": int(config["episode_length"][env]),
         "train_settings": env_settings(config, env, "train"),
-        **_model_and_planner(config), **training,
+        **_model_and_planner(config, env), **training,
     }
 
 
@@ -182,9 +183,10 @@ def dynamics_config(config: Mapping, **overrides) -> DynamicsConfig:
     return dataclasses.replace(DynamicsConfig(**_model_and_planner(config)["dynamics"]), **overrides)
 
 
-def planner_config(config: Mapping, **overrides) -> CEMConfig:
-    """The config's CEM planner (key `planner`), with any field replaced."""
-    return dataclasses.replace(CEMConfig(**_model_and_planner(config)["planner"]), **overrides)
+def planner_config(config: Mapping, env: str | None = None, **overrides) -> CEMConfig:
+    """The config's planner (key `planner`, with `planner.by_env`'s entry for `env` where one is
+    given), with any field replaced."""
+    return dataclasses.replace(CEMConfig(**_model_and_planner(config, env)["planner"]), **overrides)
 
 
 def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:
@@ -193,7 +195,7 @@ def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:
 
 
 def returns_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, Any]:
-    mp = _model_and_planner(config)
+    mp = _model_and_planner(config, env)
     return {
         "env_name": env, "method": method, "seed": int(seed), "base_seed": int(config["base_seed"]),
         "backend": catalog.method_kind(method_entry(config, method)["kind"]).planner,

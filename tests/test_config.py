@@ -75,6 +75,15 @@ def set_key(config, dotted, value):
         ("planner.kind", "mppi", "planner.kind", "'mppi' is not one of ['cem', 'icem']"),
         ("planner.population_decay", 0.8, "planner.population_decay", "less than the minimum"),
         ("planner.keep_elites", 1.5, "planner.keep_elites", "greater than the maximum"),
+        ("planner.by_env", {"walker": {"horizon": 25}}, "planner.by_env", "'walker' was unexpected"),
+        ("planner.by_env", {"pendulum": {"precision": "bfloat16"}}, "planner.by_env.pendulum",
+         "'precision' was unexpected"),
+        ("planner.by_env", {"pendulum": {"horizon": 0}}, "planner.by_env.pendulum.horizon", "less than the minimum"),
+        ("planner.by_env", {"pendulum": {"elites": 500}}, "planner.by_env.pendulum.elites",
+         "exceeds planner.population"),
+        ("planner.by_env", {"pendulum": {"population": 10}}, "planner.by_env.pendulum.population",
+         "exceeds planner.population 10"),
+        ("planner.by_env", {"ant": {"particles": 7}}, "planner.by_env.ant.particles", "not a multiple"),
         ("training.iterations", 0, "training.iterations", "less than the minimum"),
         ("training.epochs", -3, "training.epochs", "less than the minimum"),
         ("seeds", [0, -1], "seeds.1", "less than the minimum"),
@@ -111,3 +120,24 @@ def test_the_schemas_enums_are_the_codes_names():
     assert properties["model"]["properties"]["activation"]["enum"] == list(ACTIVATIONS)
     assert properties["settings"]["properties"]["combine"]["enum"] == list(COMBINE_MODES)
     assert properties["device"]["enum"] == list(DEVICE_CHOICES)
+
+
+def test_an_envs_planner_override_reaches_its_runs_only(config):
+    """planner.by_env replaces the planner's keys for that env's training and returns runs; the
+    other envs' runs keep theirs, and so their fingerprints (no retraining for an override
+    elsewhere)."""
+    from hpm import pipeline
+
+    overridden = copy.deepcopy(config)
+    overridden["planner"]["by_env"] = {"pendulum": {"horizon": 25, "kind": "icem"}}
+    validate_config(overridden)
+    train = pipeline.train_config(overridden, "pendulum", "vanilla", 0)
+    assert (train.planner.horizon, train.planner.kind) == (25, "icem")
+    assert pipeline.returns_spec(overridden, "pendulum", "vanilla", 0)["planner"]["horizon"] == 25
+    assert pipeline.planner_config(overridden).horizon == config["planner"]["horizon"]
+    assert pipeline.train_fingerprint(overridden, "pendulum", "vanilla", 0) != pipeline.train_fingerprint(
+        config, "pendulum", "vanilla", 0)
+    for env in ("halfcheetah", "ant"):
+        assert pipeline.returns_spec(overridden, env, "cadm", 0) == pipeline.returns_spec(config, env, "cadm", 0)
+        assert pipeline.train_fingerprint(overridden, env, "cadm", 0) == pipeline.train_fingerprint(
+            config, env, "cadm", 0)

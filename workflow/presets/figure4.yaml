@@ -4,8 +4,9 @@
 # rather than fit random-action data; the four methods with vanilla, oracle and true_dynamics,
 # 3 seeds, in pendulum and the claim's two envs, at one budget for every method. Returns in the
 # unseen test settings and, beside them, in the training settings (docs/results.md, "Figure 4").
-# The model and planner are the quick preset's. Its cost exceeds 2 hours on 2 cores by far (RIA's
-# and HPM's fits: docs/learning.md, "The figure4 budget"); a slice runs with one more overlay
+# The model and planner are the quick preset's, the planner looking 25 steps ahead in pendulum.
+# Its cost exceeds 2 hours on 2 cores by far (RIA's and HPM's fits: docs/learning.md, "The
+# figure4 budget"); a slice runs with one more overlay
 # that narrows envs, seeds or methods (lists replace), e.g. slice.yaml = "envs: [halfcheetah]":
 #   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml slice.yaml
 envs: [pendulum, halfcheetah, ant]
@@ -31,6 +32,9 @@ planner:
   elites: 12
   iterations: 3
   particles: 5
+  by_env:
+    pendulum: {horizon: 25}  # at 15 this planner cannot swing the pendulum up from some starts even
+                             # in the true dynamics; at 25 it can (docs/environments.md)
 evaluation:
   episodes_per_setting: 1
   return_splits: [test, heldout]

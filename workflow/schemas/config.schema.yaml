@@ -138,6 +138,10 @@ properties:
       precision:
         description: the planner model's number format; auto is bfloat16 where the device computes it natively
         enum: [auto, float32, bfloat16]
+      by_env:
+        description: per env, planner keys that replace the ones above for that env's runs (not precision)
+        # filled in by hpm.config.config_schema: one object per env of the catalog, each with the
+        # planner's properties but precision and by_env
   evaluation:
     type: object
     additionalProperties: false
