@@ -124,7 +124,8 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         # every env's planner as its runs get it; a problem is named where its value was set
         resolved, overrides = planner_of(config, env), planner.get("by_env", {}).get(env, {})
         prefix = {name: f"planner.by_env.{env}" if name in overrides else "planner" for name in resolved}
-        problem = specs.elites_problem(resolved["elites"], resolved["population"])
+        problem = specs.elites_problem(resolved["elites"], resolved["population"],
+                                       f"{prefix['population']}.population")
         if problem:
             named = "population" if "population" in overrides and "elites" not in overrides else "elites"
             raise ConfigError(f"invalid config: config key '{prefix[named]}.{named}': {problem}")

@@ -35,12 +35,12 @@ PLANNER_KINDS = ("cem", "icem")  # CEM as the baselines plan; iCEM (hpm.planning
 ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
 
 
-def elites_problem(elites: int, population: int) -> str | None:
+def elites_problem(elites: int, population: int, population_key: str = "planner.population") -> str | None:
     """What is wrong with a planner's elites for its population (None: nothing); the config's
-    check and CEMConfig's both ask this."""
+    check and CEMConfig's both ask this. `population_key`: where the population was set."""
     if elites < 1:
         return f"{elites} is not a positive number of elites"
-    return None if elites <= population else f"{elites} exceeds planner.population {population}"
+    return None if elites <= population else f"elites {elites} exceed {population_key} {population}"
 
 
 def particles_problem(particles: int, ensemble_size: int) -> str | None:
