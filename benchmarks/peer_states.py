@@ -152,12 +152,12 @@ def main() -> None:
         for round_ in args.rounds:
             _, reset_seeds = loop.mpc_episodes(config, round_)
             settings = [setting] * len(reset_seeds)
-            if args.rollout_noise is None:
-                objective = true_objective_factory(args.env, settings)
+            if args.planner == "mbrl-lib":
+                planners = [MbrlLibTruePlanner(args.env, settings, act_dim, args, k) for k in range(args.planner_seeds)]
             else:
-                objective = noisy_true_objective_factory(args.env, settings, noise_std, args.particles)
-            planners = [MbrlLibTruePlanner(args.env, settings, act_dim, args, k) if args.planner == "mbrl-lib"
-                        else ReseededPlanner(MPC(objective, planner, act_dim), k) for k in range(args.planner_seeds)]
+                objective = (true_objective_factory(args.env, settings) if args.rollout_noise is None
+                             else noisy_true_objective_factory(args.env, settings, noise_std, args.particles))
+                planners = [ReseededPlanner(MPC(objective, planner, act_dim), k) for k in range(args.planner_seeds)]
             runs = [run_episodes(make_envs(args.env, settings, args.episode_length), policy, reset_seeds,
                                  history_length=1, split="probe") for policy in planners]
             returns = np.array([[e.rewards.sum() for e in episodes] for episodes in runs])  # (planner seeds, episodes)
