@@ -120,9 +120,10 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         precision.check_precision_config(planner["precision"], config["device"])
     except ValueError as error:
         raise ConfigError(f"invalid config: {error}") from None
-    for env in [None, *planner.get("by_env", {})]:
+    by_env = planner.get("by_env", {})
+    for env in [None, *by_env]:
         # every env's planner as its runs get it; a problem is named where its value was set
-        resolved, overrides = planner_of(config, env), planner.get("by_env", {}).get(env, {})
+        resolved, overrides = planner_of(config, env), by_env.get(env, {})
         prefix = {name: f"planner.by_env.{env}" if name in overrides else "planner" for name in resolved}
         problem = specs.elites_problem(resolved["elites"], resolved["population"],
                                        f"{prefix['population']}.population")
