@@ -54,6 +54,9 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
         "kind": {"enum": list(catalog.KINDS)},
         "envs": {"description": "run this entry on these envs only (default all)", "type": "array", "minItems": 1,
                  "uniqueItems": True, "items": {"$ref": "#/$defs/env_name"}},
+        # a slice that runs some methods for more seeds than others (a seed of `seeds` only)
+        "seeds": {**schema["properties"]["seeds"], "description": "run this entry for these of `seeds` only "
+                                                                  "(default all)"},
     }
     def options_of(kind: catalog.MethodKind) -> dict[str, Any]:
         return {option: catalog.OPTION_TYPES[option] for option in kind.options}
@@ -115,6 +118,11 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
+    for method in config["methods"]:
+        entry_seeds = config["method_table"][method].get("seeds")
+        if entry_seeds is not None and not set(entry_seeds) & set(config["seeds"]):
+            raise ConfigError(f"invalid config: config key 'method_table.{method}.seeds': none of {entry_seeds} is "
+                              f"in seeds {config['seeds']}, so {method!r} would not run")
     planner, model = config["planner"], config["model"]
     try:
         precision.check_precision_config(planner["precision"], config["device"])

@@ -43,9 +43,11 @@ def random_returns_files(config: Mapping) -> list[str]:
 
 
 def method_entry(config: Mapping, method: str) -> dict[str, Any]:
-    """The method table's entry: kind and options (without `envs`, which only the workflow reads)."""
+    """The method table's entry: kind and options (without `envs` and `seeds`, which only the
+    workflow reads)."""
     entry = dict(config["method_table"][method])
     entry.pop("envs", None)
+    entry.pop("seeds", None)
     return entry
 
 
@@ -64,13 +66,19 @@ def method_applies(config: Mapping, env: str, method: str) -> bool:
     return env in config["method_table"][method].get("envs", [env])
 
 
+def method_seeds(config: Mapping, method: str) -> list[int]:
+    """The seeds a method runs for: `seeds`, narrowed by its entry's `seeds` where it has one."""
+    entry_seeds = config["method_table"][method].get("seeds", config["seeds"])
+    return [seed for seed in config["seeds"] if seed in entry_seeds]
+
+
 def runs(config: Mapping):
     """(env, method, seed) of every run the config asks for; true_dynamics is seed-independent but
     still run per seed, so that its return spread is measured like the others'."""
     for env in config["envs"]:
         for method in config["methods"]:
             if method_applies(config, env, method):
-                for seed in config["seeds"]:
+                for seed in method_seeds(config, method):
                     yield env, method, seed
 
 

@@ -66,6 +66,8 @@ def set_key(config, dotted, value):
         ("method_table.hpm", {"kind": "hpm", "similarity": "cosine"}, "method_table.hpm.similarity",
          "'cosine' is not one of"),
         ("method_table.hpm_k1.envs", ["pendulum", "walker"], "method_table.hpm_k1.envs.1", "'walker' is not one of"),
+        ("method_table.ria.seeds", [0, 0], "method_table.ria.seeds", "has non-unique elements"),
+        ("method_table.ria.seeds", [7], "method_table.ria.seeds", "none of [7] is in seeds [0, 1, 2, 3, 4]"),
         ("method_table.ria.tau", 0, "method_table.ria.tau", "less than or equal to the minimum"),
         ("method_table.tmcl.heads", 1, "method_table.tmcl.heads", "less than the minimum"),
         ("evaluation.embedding_stride", 0, "evaluation.embedding_stride", "less than the minimum"),
@@ -143,3 +145,21 @@ def test_an_envs_planner_override_reaches_its_runs_only(config):
         assert pipeline.returns_spec(overridden, env, "cadm", 0) == pipeline.returns_spec(config, env, "cadm", 0)
         assert pipeline.train_fingerprint(overridden, env, "cadm", 0) == pipeline.train_fingerprint(
             config, env, "cadm", 0)
+
+
+def test_an_entrys_seeds_narrow_its_runs_only(config):
+    """method_table.<m>.seeds runs that method for those of `seeds` only (a slice with more seeds
+    for some methods); the runs it keeps, and every other method's, keep their fingerprints."""
+    from hpm import pipeline
+
+    narrowed = copy.deepcopy(config)
+    narrowed["seeds"] = [0, 1, 2]
+    narrowed["method_table"]["vanilla"]["seeds"] = [0, 1, 5]
+    validate_config(narrowed)
+    runs = list(pipeline.runs(narrowed))
+    assert sorted(seed for env, method, seed in runs if (env, method) == ("pendulum", "vanilla")) == [0, 1]
+    assert sorted(seed for env, method, seed in runs if (env, method) == ("pendulum", "ria")) == [0, 1, 2]
+    assert "results/eval/pendulum/vanilla/seed2/returns.csv" not in pipeline.evaluation_targets(narrowed)
+    for method in ("vanilla", "ria"):
+        assert pipeline.train_fingerprint(narrowed, "pendulum", method, 1) == pipeline.train_fingerprint(
+            config, "pendulum", method, 1)

@@ -16,7 +16,7 @@ $defs:
   # their options are declared in one place:
   #   env_name              {enum: the catalog's envs}
   #   per_env_positive_int  an object with one positive integer per env
-  #   method_entry          a method_table entry: kind, envs, and only the options of its kind
+  #   method_entry          a method_table entry: kind, envs, seeds, and only the options of its kind
 
 properties:
   base_seed:
