@@ -36,7 +36,8 @@ collect:
     test: 2
 
 # Which entries of the method table run. Variants are entries (kind + options); an entry's
-# `envs` limits it to some envs (the paper ran its ablations on pendulum and halfcheetah).
+# `envs` limits it to some envs (the paper ran its ablations on pendulum and halfcheetah), its
+# `seeds` to some of `seeds`.
 methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, hpm_k4, hpm_k5, hpm_euclidean]
 method_table:
   vanilla: {kind: vanilla}              # no context

@@ -74,6 +74,11 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
 def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
     """A method's options against its kind's block of the schema (types, bounds, unknown
     options): the check a config's method_table gets, for a model built in code."""
+    workflow_keys = sorted(set(options) & {"envs", "seeds"})
+    if workflow_keys:  # where and for which seeds an entry runs is the workflow's, not a model's option
+        known = catalog.method_kind(kind).options
+        raise ValueError(f"method kind {kind!r} has no option(s) {', '.join(workflow_keys)} (method_table keys "
+                         f"that only the workflow reads); its options: {', '.join(known) or 'none'}")
     error = jsonschema.exceptions.best_match(_method_entry_validator().iter_errors({"kind": kind, **options}))
     if error is None:
         return
@@ -119,10 +124,11 @@ def _check_relations(config: Mapping[str, Any]) -> None:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
     for method in config["methods"]:
-        entry_seeds = config["method_table"][method].get("seeds")
-        if entry_seeds is not None and not set(entry_seeds) & set(config["seeds"]):
-            raise ConfigError(f"invalid config: config key 'method_table.{method}.seeds': none of {entry_seeds} is "
-                              f"in seeds {config['seeds']}, so {method!r} would not run")
+        # strict, so that a typo cannot quietly run a method for fewer seeds than meant
+        outside = [seed for seed in config["method_table"][method].get("seeds", []) if seed not in config["seeds"]]
+        if outside:
+            raise ConfigError(f"invalid config: config key 'method_table.{method}.seeds': {outside} not in seeds "
+                              f"{config['seeds']}")
     planner, model = config["planner"], config["model"]
     try:
         precision.check_precision_config(planner["precision"], config["device"])

@@ -1,5 +1,6 @@
 """The config schema: the defaults and presets pass; each kind of bad input names its key."""
 
+import collections
 import copy
 
 import pytest
@@ -67,7 +68,7 @@ def set_key(config, dotted, value):
          "'cosine' is not one of"),
         ("method_table.hpm_k1.envs", ["pendulum", "walker"], "method_table.hpm_k1.envs.1", "'walker' is not one of"),
         ("method_table.ria.seeds", [0, 0], "method_table.ria.seeds", "has non-unique elements"),
-        ("method_table.ria.seeds", [7], "method_table.ria.seeds", "none of [7] is in seeds [0, 1, 2, 3, 4]"),
+        ("method_table.ria.seeds", [0, 7], "method_table.ria.seeds", "[7] not in seeds [0, 1, 2, 3, 4]"),
         ("method_table.ria.tau", 0, "method_table.ria.tau", "less than or equal to the minimum"),
         ("method_table.tmcl.heads", 1, "method_table.tmcl.heads", "less than the minimum"),
         ("evaluation.embedding_stride", 0, "evaluation.embedding_stride", "less than the minimum"),
@@ -154,7 +155,7 @@ def test_an_entrys_seeds_narrow_its_runs_only(config):
 
     narrowed = copy.deepcopy(config)
     narrowed["seeds"] = [0, 1, 2]
-    narrowed["method_table"]["vanilla"]["seeds"] = [0, 1, 5]
+    narrowed["method_table"]["vanilla"]["seeds"] = [1, 0]
     validate_config(narrowed)
     runs = list(pipeline.runs(narrowed))
     assert sorted(seed for env, method, seed in runs if (env, method) == ("pendulum", "vanilla")) == [0, 1]
@@ -163,3 +164,11 @@ def test_an_entrys_seeds_narrow_its_runs_only(config):
     for method in ("vanilla", "ria"):
         assert pipeline.train_fingerprint(narrowed, "pendulum", method, 1) == pipeline.train_fingerprint(
             config, "pendulum", method, 1)
+
+
+def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for_two(repo):
+    from hpm import pipeline
+
+    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml", repo / "runs/figure4/slice.yaml")
+    counts = collections.Counter(method for _, method, _ in pipeline.runs(config))
+    assert counts == {"hpm": 3, "ria": 3, "true_dynamics": 3, "vanilla": 2, "oracle": 2, "cadm": 2, "tmcl": 2}

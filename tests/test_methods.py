@@ -361,6 +361,11 @@ def test_unknown_method_option_is_refused_by_name():
         WorldModel(DIMS, "hpm", {"top_kk": 2}, SMALL)
 
 
+def test_the_workflows_entry_keys_are_no_model_options():
+    with pytest.raises(ValueError, match="has no option.*seeds.*only the workflow reads"):
+        WorldModel(DIMS, "cadm", {"seeds": [0]}, SMALL)
+
+
 @pytest.mark.parametrize("kind, options, named", [
     ("hpm", {"similarity": "cosine"}, "option 'similarity'.*is not one of"),
     ("tmcl", {"heads": 1}, "option 'heads'.*less than the minimum"),

@@ -7,8 +7,9 @@
 # The model and planner are the quick preset's, the planner looking 25 steps ahead in pendulum.
 # Its cost exceeds 2 hours on 2 cores by far (RIA's and HPM's fits: docs/learning.md, "The
 # figure4 budget"); a slice runs with one more overlay
-# that narrows envs, seeds or methods (lists replace), e.g. slice.yaml = "envs: [halfcheetah]":
-#   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml slice.yaml
+# that narrows envs, seeds or methods (lists replace; an entry's `seeds` narrows one method's),
+# e.g. the recorded one, runs/figure4/slice.yaml:
+#   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml runs/figure4/slice.yaml
 envs: [pendulum, halfcheetah, ant]
 seeds: [0, 1, 2]
 episode_length:
