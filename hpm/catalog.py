@@ -124,6 +124,11 @@ OPTION_TYPES: dict[str, dict[str, Any]] = {
 }
 
 
+# The keys of a method_table entry beside its kind and options: where and for which seeds the
+# entry runs, which only the workflow reads (never a model's option, never in a run's spec).
+WORKFLOW_ENTRY_KEYS = ("envs", "seeds")
+
+
 # The label of uniform random actions' returns in the returns tables and figures (not a method
 # kind: the collect stage's random-action episodes, the lower end of the gap closed).
 RANDOM = "random"

@@ -74,8 +74,8 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
 def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
     """A method's options against its kind's block of the schema (types, bounds, unknown
     options): the check a config's method_table gets, for a model built in code."""
-    workflow_keys = sorted(set(options) & {"envs", "seeds"})
-    if workflow_keys:  # where and for which seeds an entry runs is the workflow's, not a model's option
+    workflow_keys = [key for key in catalog.WORKFLOW_ENTRY_KEYS if key in options]
+    if workflow_keys:  # the schema's entry block takes them, a model does not
         known = catalog.method_kind(kind).options
         raise ValueError(f"method kind {kind!r} has no option(s) {', '.join(workflow_keys)} (method_table keys "
                          f"that only the workflow reads); its options: {', '.join(known) or 'none'}")
@@ -123,7 +123,6 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
-    for method in config["methods"]:
         # strict, so that a typo cannot quietly run a method for fewer seeds than meant
         outside = [seed for seed in config["method_table"][method].get("seeds", []) if seed not in config["seeds"]]
         if outside:

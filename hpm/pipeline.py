@@ -43,12 +43,9 @@ def random_returns_files(config: Mapping) -> list[str]:
 
 
 def method_entry(config: Mapping, method: str) -> dict[str, Any]:
-    """The method table's entry: kind and options (without `envs` and `seeds`, which only the
-    workflow reads)."""
-    entry = dict(config["method_table"][method])
-    entry.pop("envs", None)
-    entry.pop("seeds", None)
-    return entry
+    """The method table's entry: kind and options (without catalog.WORKFLOW_ENTRY_KEYS)."""
+    return {key: value for key, value in config["method_table"][method].items()
+            if key not in catalog.WORKFLOW_ENTRY_KEYS}
 
 
 def learns_model(config: Mapping, method: str) -> bool:

@@ -74,7 +74,8 @@ def test_schema_takes_envs_kinds_and_each_kinds_options_from_the_catalog():
     blocks = {block["if"]["properties"]["kind"]["const"]: block["then"] for block in entry["allOf"]}
     assert list(blocks) == list(catalog.KINDS)
     for kind, block in blocks.items():
-        assert set(block["properties"]) - {"kind", "envs", "seeds"} == set(catalog.KINDS[kind].options), kind
+        options = set(block["properties"]) - {"kind", *catalog.WORKFLOW_ENTRY_KEYS}
+        assert options == set(catalog.KINDS[kind].options), kind
         assert block["additionalProperties"] is False
     # every option has a type, and no type is left without an option
     assert set(catalog.OPTION_TYPES) == {option for kind in catalog.KINDS.values() for option in kind.options}
