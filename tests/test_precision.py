@@ -101,8 +101,10 @@ def test_the_bfloat16_copy_is_made_once_and_leaves_the_model_float32(trained_pen
                     reason="torch has no oneDNN bfloat16 path on this CPU (AVX2 only), so the planner never runs "
                            "in bfloat16 here and PyTorch's generic bfloat16 kernels are not what it would use")
 def test_bfloat16_planning_chooses_float32s_elites(trained_pendulum_world):
-    """One CEM evaluation with a trained model: the same 20 elites of 200 candidates (in
-    either order), and the elites' returns within bfloat16's rounding."""
+    """One CEM evaluation with a trained model: the elites' returns within bfloat16's rounding,
+    and the same 20 elites of 200 candidates (in either order) except where two candidates' float32
+    returns lie closer to the cut than that rounding (a near tie that either precision may break:
+    on an AVX512-BF16 CPU, candidates 0.12 apart at the 20th and 21st place swapped)."""
     reward = envs.env_class("pendulum").reward
     rollouts = {dtype: ModelRollout(trained_pendulum_world.dynamics, reward, 4, dtype=dtype)
                 for dtype in (torch.float32, torch.bfloat16)}
@@ -111,11 +113,15 @@ def test_bfloat16_planning_chooses_float32s_elites(trained_pendulum_world):
     actions = torch.rand(2, 200, 15, 1, generator=generator) * 2 - 1
     values = {dtype: rollout.returns(obs, actions, obs[:, :0], [torch.Generator().manual_seed(s) for s in (1, 2)])
               for dtype, rollout in rollouts.items()}
+    spread = values[torch.float32].std()
+    rounding = (values[torch.bfloat16] - values[torch.float32]).abs().max()
+    assert rounding < 0.02 * spread
     for problem in range(2):
         elites = {dtype: set(v[problem].topk(20).indices.tolist()) for dtype, v in values.items()}
-        assert elites[torch.float32] == elites[torch.bfloat16]
-    spread = values[torch.float32].std()
-    assert (values[torch.bfloat16] - values[torch.float32]).abs().max() < 0.02 * spread
+        assert len(elites[torch.float32] & elites[torch.bfloat16]) >= 18
+        cut = values[torch.float32][problem].topk(20).values[-1]
+        swapped = sorted(elites[torch.float32] ^ elites[torch.bfloat16])
+        assert ((values[torch.float32][problem, swapped] - cut).abs() <= 2 * rounding).all(), swapped
 
 
 def test_returns_and_training_logs_record_the_planner_precision(tmp_path, trained_pendulum_world, capsys):
