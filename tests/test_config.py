@@ -172,3 +172,14 @@ def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for
     config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml", repo / "runs/figure4/slice.yaml")
     counts = collections.Counter(method for _, method, _ in pipeline.runs(config))
     assert counts == {"hpm": 3, "ria": 3, "true_dynamics": 3, "vanilla": 2, "oracle": 2, "cadm": 2, "tmcl": 2}
+
+
+def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):
+    from hpm import pipeline
+
+    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
+                         repo / "runs/figure4-ant/slice.yaml")
+    assert sorted(pipeline.runs(config)) == [("ant", "hpm", 0), ("ant", "true_dynamics", 0)]
+    # the recorded HPM run is the preset's own: the overlay narrows, it changes no fingerprint
+    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    assert pipeline.train_fingerprint(config, "ant", "hpm", 0) == pipeline.train_fingerprint(full, "ant", "hpm", 0)
