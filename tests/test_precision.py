@@ -103,7 +103,7 @@ def test_the_bfloat16_copy_is_made_once_and_leaves_the_model_float32(trained_pen
 def test_bfloat16_planning_chooses_float32s_elites(trained_pendulum_world):
     """One CEM evaluation with a trained model: the elites' returns within bfloat16's rounding,
     and the same 20 elites of 200 candidates (in either order) except where two candidates' float32
-    returns lie closer to the cut than that rounding (a near tie that either precision may break:
+    returns lie within twice that rounding of the cut (a near tie that either precision may break:
     on an AVX512-BF16 CPU, candidates 0.12 apart at the 20th and 21st place swapped)."""
     reward = envs.env_class("pendulum").reward
     rollouts = {dtype: ModelRollout(trained_pendulum_world.dynamics, reward, 4, dtype=dtype)

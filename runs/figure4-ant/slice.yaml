@@ -1,5 +1,5 @@
 # The overlay that made the recorded ant tables (docs/figure4/ant/): seed 0 of HPM and
-# true_dynamics (RIA's train job on ant costs about 2.5 hours on one core: not run to the end);
+# true_dynamics (RIA's train job on ant would take about 2.2 hours on one core: not run to the end);
 # from the repository root:
 #   snakemake -j2 all --directory runs/figure4-ant --configfile workflow/presets/figure4.yaml runs/figure4-ant/slice.yaml
 envs: [ant]
