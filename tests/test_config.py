@@ -174,13 +174,15 @@ def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for
     assert counts == {"hpm": 3, "ria": 3, "true_dynamics": 3, "vanilla": 2, "oracle": 2, "cadm": 2, "tmcl": 2}
 
 
-def test_the_figure4_rounds_slice_doubles_the_rounds_of_vanilla_on_halfcheetah(repo):
+def test_the_figure4_rounds_slice_doubles_the_rounds_of_vanilla_hpm_and_oracle_on_halfcheetah(repo):
     from hpm import pipeline
 
     config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
                          repo / "runs/figure4-rounds/slice.yaml")
-    assert sorted(pipeline.runs(config)) == [("halfcheetah", "true_dynamics", 0), ("halfcheetah", "vanilla", 0),
-                                            ("halfcheetah", "vanilla", 1)]
+    assert sorted(pipeline.runs(config)) == [("halfcheetah", "hpm", 0), ("halfcheetah", "hpm", 1),
+                                            ("halfcheetah", "oracle", 0), ("halfcheetah", "true_dynamics", 0),
+                                            ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1)]
+    assert config["method_table"]["hpm"]["similarity_refresh"] == 20  # the preset's HPM, which the overlay keeps
     assert config["training"]["iterations"] == 24  # 23 rounds of MPC episodes after the random data's fit
     full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
     assert {k: v for k, v in config["training"].items() if k != "iterations"} == \
