@@ -89,6 +89,10 @@ planner:                # CEM as in all three baselines
   noise_beta: 2.0       # icem only: the samples' noise has power spectrum 1/f^beta along the horizon
   population_decay: 1.25  # icem only: iteration i samples population / 1.25^i (at least 2 x elites)
   keep_elites: 0.3      # icem only: this fraction of the elites joins the next iteration and env step
+  bounds: cap           # icem only: cap (CEM's variance capped by the distance to the action bounds)
+                        #   or clip (the variance uncapped, the samples clipped, as the iCEM paper)
+  execute: best         # icem only: the first action of the best sequence seen (the iCEM paper's)
+                        #   or of the mean (CEM's)
   particles: 20         # 4 per ensemble member
   rows_per_pass: 4000   # rows of one model pass (envs are grouped); on this CPU one env per
                         # pass (200 x 20 rows) is fastest; 0: all envs at once, for a GPU

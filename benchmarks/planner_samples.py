@@ -6,8 +6,10 @@ trained model, with the model rows (candidate sequences x particles) each spends
         [--cem 200:50:5] [--icem 50:10:5 25:5:5] [--threads 1] [--precision float32 bfloat16]
 
 A planner is population:elites:iterations at the paper's alpha and initial variance
-(config.yaml); iCEM with config.yaml's noise_beta, population_decay and keep_elites, or with the
-noise exponent of a fourth field (`--icem 90:18:3:0.5`). With
+(config.yaml); iCEM with config.yaml's noise_beta, population_decay, keep_elites, bounds and
+execute, or with the noise exponent of a fourth field (`--icem 90:18:3:0.5`), the bounds'
+handling of a fifth and what is executed of a sixth (`--icem 120:24:2:0:clip:mean`;
+planner.bounds, planner.execute). With
 --model, planning is in that trained model (its env, 20 particles unless --particles) and the
 true dynamics are not used; without, in each setting's true dynamics (rows = candidate
 sequences). Per (env, planner): the mean return over settings and seeds with a 95% bootstrap
@@ -41,15 +43,23 @@ from hpm.world import load_world
 
 
 def planner_of(text: str, kind: str, horizon: int, paper):
-    """population:elites:iterations, and for iCEM optionally :noise_beta (else config.yaml's)."""
+    """population:elites:iterations, and for iCEM optionally :noise_beta, :bounds and :execute
+    (else config.yaml's)."""
     fields = text.split(":")
-    if len(fields) not in ((3, 4) if kind == "icem" else (3,)):
+    if len(fields) not in ((3, 4, 5, 6) if kind == "icem" else (3,)):
         raise SystemExit(f"{kind} planner {text!r}: expected population:elites:iterations"
-                         + ("[:noise_beta]" if kind == "icem" else ""))
+                         + ("[:noise_beta[:bounds[:execute]]]" if kind == "icem" else ""))
     population, elites, iterations = (int(x) for x in fields[:3])
-    beta = {"noise_beta": float(fields[3])} if len(fields) > 3 else {}
-    return pipeline.planner_config(paper, kind=kind, horizon=horizon, population=population, elites=elites,
-                                   iterations=iterations, **beta)
+    options = {"noise_beta": float(fields[3])} if len(fields) > 3 else {}
+    if len(fields) > 4:
+        options["bounds"] = fields[4]
+    if len(fields) > 5:
+        options["execute"] = fields[5]
+    try:
+        return pipeline.planner_config(paper, kind=kind, horizon=horizon, population=population, elites=elites,
+                                       iterations=iterations, **options)
+    except ValueError as error:
+        raise SystemExit(f"{kind} planner {text!r}: {error}") from None
 
 
 def rows_per_step(config, particles: int) -> int:
@@ -69,7 +79,7 @@ def main() -> None:
     parser.add_argument("--horizon", type=int, default=30)
     parser.add_argument("--cem", nargs="*", default=["200:50:5"], help="population:elites:iterations")
     parser.add_argument("--icem", nargs="*", default=["50:10:5", "25:5:5"],
-                        help="population:elites:iterations[:noise_beta]")
+                        help="population:elites:iterations[:noise_beta[:bounds[:execute]]]")
     parser.add_argument("--model", help="plan in this trained model (its env only) instead of the true dynamics")
     parser.add_argument("--particles", type=int, default=20)
     parser.add_argument("--threads", type=int, default=1)

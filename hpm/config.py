@@ -37,6 +37,8 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
     defs = schema["$defs"]
     planner = schema["properties"]["planner"]["properties"]
     planner["kind"]["enum"] = list(specs.PLANNER_KINDS)
+    planner["bounds"]["enum"] = list(specs.ICEM_BOUNDS)
+    planner["execute"]["enum"] = list(specs.ICEM_EXECUTE)
     # an env's planner overrides take the planner's own keys, checked as strictly; precision is
     # a job option, not per env
     overridable = {key: value for key, value in planner.items() if key not in ("precision", "by_env")}

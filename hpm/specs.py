@@ -32,7 +32,9 @@ class DynamicsConfig:
 
 
 PLANNER_KINDS = ("cem", "icem")  # CEM as the baselines plan; iCEM (hpm.planning.icem)
-ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites")
+ICEM_OPTIONS = ("noise_beta", "population_decay", "keep_elites", "bounds", "execute")
+ICEM_BOUNDS = ("cap", "clip")  # iCEM's samples: CEM's variance cap, or clipped to the bounds (hpm.planning.icem)
+ICEM_EXECUTE = ("best", "mean")  # what iCEM's MPC applies the first action of (hpm.planning.mpc)
 
 
 def elites_problem(elites: int, population: int, population_key: str = "planner.population") -> str | None:
@@ -53,7 +55,7 @@ def particles_problem(particles: int, ensemble_size: int) -> str | None:
 @dataclass(frozen=True)
 class CEMConfig:
     """config key `planner` (without particles, rows_per_pass and precision, which belong to the
-    rollout and the job): the cross-entropy method, or iCEM with its three options."""
+    rollout and the job): the cross-entropy method, or iCEM with its five options."""
 
     kind: str  # one of PLANNER_KINDS
     horizon: int
@@ -65,10 +67,16 @@ class CEMConfig:
     noise_beta: float  # iCEM: exponent of the noise's power spectrum along the horizon (0: white)
     population_decay: float  # iCEM: iteration i samples population / decay^i (at least 2 x elites)
     keep_elites: float  # iCEM: fraction of the elites carried to the next iteration and env step
+    bounds: str  # iCEM: one of ICEM_BOUNDS, how the samples are kept within the action bounds
+    execute: str  # iCEM: one of ICEM_EXECUTE, the best sequence seen or the Gaussian's mean (as CEM)
 
     def __post_init__(self):
         if self.kind not in PLANNER_KINDS:
             raise ValueError(f"planner: kind {self.kind!r} is not one of {', '.join(PLANNER_KINDS)}")
+        if self.bounds not in ICEM_BOUNDS:
+            raise ValueError(f"planner: bounds {self.bounds!r} is not one of {', '.join(ICEM_BOUNDS)}")
+        if self.execute not in ICEM_EXECUTE:
+            raise ValueError(f"planner: execute {self.execute!r} is not one of {', '.join(ICEM_EXECUTE)}")
         problem = elites_problem(self.elites, self.population)
         if problem:
             raise ValueError(f"planner.elites: {problem}")
@@ -119,5 +127,6 @@ class TrainConfig:
     def from_dict(cls, d: dict[str, Any]) -> TrainConfig:
         d = dict(d)
         d["dynamics"] = DynamicsConfig(**d["dynamics"])
-        d["planner"] = CEMConfig(**d["planner"])
+        # `bounds` and `execute` may be absent from a saved planner: such a model planned with cap and best
+        d["planner"] = CEMConfig(**{"bounds": "cap", "execute": "best", **d["planner"]})
         return cls(**d)

@@ -78,6 +78,8 @@ def set_key(config, dotted, value):
         ("planner.kind", "mppi", "planner.kind", "'mppi' is not one of ['cem', 'icem']"),
         ("planner.population_decay", 0.8, "planner.population_decay", "less than the minimum"),
         ("planner.keep_elites", 1.5, "planner.keep_elites", "greater than the maximum"),
+        ("planner.bounds", "wrap", "planner.bounds", "'wrap' is not one of ['cap', 'clip']"),
+        ("planner.execute", "last", "planner.execute", "'last' is not one of ['best', 'mean']"),
         ("planner.by_env", {"walker": {"horizon": 25}}, "planner.by_env", "'walker' was unexpected"),
         ("planner.by_env", {"pendulum": {"precision": "bfloat16"}}, "planner.by_env.pendulum",
          "'precision' was unexpected"),

@@ -21,6 +21,7 @@ from hpm.data.transitions import TransitionSet
 from hpm.device import resolve_device
 from hpm.evaluation.returns import evaluate_returns
 from hpm.interaction import collect_random_episodes
+from hpm.io import load_torch, save_torch
 from hpm.methods import Dims
 from hpm.training.loop import TrainingError, train
 from hpm.world import ModelFileError, WorldModel, load_world, save_world
@@ -208,6 +209,10 @@ def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
     assert (tmp_path / "again.pt").read_bytes() == saved  # the same model, the same bytes
     for key, value in world.state_dict().items():
         torch.testing.assert_close(loaded.state_dict()[key], value)
+    without_bounds = load_torch(tmp_path / "again.pt")
+    del without_bounds["config"]["planner"]["bounds"]  # a model file whose planner does not say
+    save_torch(without_bounds, tmp_path / "without_bounds.pt")
+    assert load_world(tmp_path / "without_bounds.pt")[1] == config  # read as the cap, config.yaml's
     (tmp_path / "model.pt").write_bytes(b"not a model")
     with pytest.raises(ModelFileError, match="model.pt is unreadable"):
         load_world(tmp_path / "model.pt")

@@ -85,6 +85,29 @@ def test_icem_carries_the_previous_steps_elites_and_executes_the_best():
     torch.testing.assert_close(result.best, targets)  # a carried elite was the best, and is what is executed
 
 
+def test_icem_clipping_reaches_an_optimum_on_the_bounds_that_the_variance_cap_approaches_slowly():
+    targets = torch.full((1, 4, 2), 3.0)  # optimum outside [-1, 1]: the best sequence is all 1
+    seen = []
+
+    def objective(actions):
+        seen.append(actions)
+        return quadratic(targets)(actions)
+    capped = icem.optimize(objective, torch.zeros(1, 4, 2), ICEM, generators([0]))
+    clipped = icem.optimize(objective, torch.zeros(1, 4, 2), planner(**{**ICEM.__dict__, "bounds": "clip"}),
+                            generators([0]))
+    assert all(float(a.abs().max()) <= 1.0 for a in seen)  # no sample leaves the bounds either way
+    # clipped samples land on the bound; capped ones only approach it, as their spread shrinks with the distance
+    assert (clipped.best == 1.0).any() and (capped.best < 1.0).all()
+    assert float(clipped.best.mean()) > float(capped.best.mean())
+
+
+def test_planner_bounds_and_execute_values_that_are_not_known_are_refused():
+    with pytest.raises(ValueError, match="bounds 'wrap' is not one of cap, clip"):
+        planner(**{**ICEM.__dict__, "bounds": "wrap"})
+    with pytest.raises(ValueError, match="execute 'last' is not one of best, mean"):
+        planner(**{**ICEM.__dict__, "execute": "last"})
+
+
 def test_coloured_noise_has_unit_variance_and_correlates_in_time_with_beta():
     def lag_one(noise):
         return float((noise[..., 1:] * noise[..., :-1]).mean())
@@ -118,6 +141,25 @@ def test_icem_mpc_executes_the_best_sequence_and_carries_its_elites():
     torch.testing.assert_close(action, mpc.plan[:, 0])  # the best sequence's first action, not the mean's
     assert mpc.elites.shape == (1, 6, 10, 1)
     assert (mpc.elites[:, :, -1] == 0).all()  # shifted one step on, a 0 appended
+
+
+def test_icem_mpc_executes_the_mean_where_asked_from_the_same_search():
+    settings = [{"mass": 1.0, "length": 1.0}]
+    env = envs.make("pendulum", settings[0], seed=0)
+    obs = torch.as_tensor(env.reset(seed=0)[0], dtype=torch.float32)[None]
+    runs = {}
+    for execute in ("best", "mean"):
+        mpc = MPC(true_objective_factory("pendulum", settings),
+                  planner(kind="icem", horizon=10, population=30, elites=6, iterations=2, execute=execute), 1)
+        mpc.reset([0])
+        runs[execute] = (mpc.act(obs, torch.zeros(1, 10, 4), torch.zeros(1, 2)), mpc)
+    best, mean = runs["best"][1], runs["mean"][1]
+    torch.testing.assert_close(mean.elites, best.elites, rtol=0, atol=0)  # the same search either way
+    torch.testing.assert_close(mean.solution, best.solution, rtol=0, atol=0)
+    # executed: the mean (whose shift is the next warm start), not the best sequence
+    torch.testing.assert_close(mean.plan[:, 1:], mean.solution[:, :-1], rtol=0, atol=0)
+    torch.testing.assert_close(runs["mean"][0], mean.plan[:, 0])
+    assert not torch.equal(best.plan, mean.plan)
 
 
 PLANNER = planner(horizon=20, population=100, elites=20, iterations=3)

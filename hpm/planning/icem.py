@@ -1,7 +1,7 @@
 """The improved cross-entropy method (iCEM; Pinneri et al., 2020, "Sample-efficient Cross-Entropy
 Method for Real-time Planning"), for many problems at once, as `planner.kind: icem`.
 
-Against CEM (hpm.planning.cem), whose Gaussian, variance cap and update it keeps:
+Against CEM (hpm.planning.cem), whose Gaussian, variance cap (`bounds: cap`) and update it keeps:
 - the samples' noise is coloured: Gaussian with power spectrum 1/f^beta along the horizon, so
   that a sampled sequence's actions are correlated in time (beta = 0: white, CEM's noise);
 - the population shrinks over the iterations, population / decay^i, never below 2 x elites;
@@ -9,7 +9,9 @@ Against CEM (hpm.planning.cem), whose Gaussian, variance cap and update it keeps
   population, and at the first iteration of an env step the previous step's elites join,
   shifted by one step (their last action 0, as the warm start's);
 - with elites kept, the mean joins the last iteration's population too; the best sequence seen
-  in any iteration is what is executed (CEM executes the mean).
+  in any iteration is what is executed (CEM executes the mean; `execute: mean` does so too);
+- with `bounds: clip` the samples are drawn with the variance uncapped and clipped to the action
+  bounds, as the iCEM paper and mbrl-lib's ICEMOptimizer do; `cap` keeps CEM's variance cap.
 With beta = 0, no decay and no elites kept, its means are CEM's, draw for draw.
 docs/methods.md ("Planner") says how it is used; mbrl-lib's ICEMOptimizer is the reference
 implementation the benchmarks compare against.
@@ -97,7 +99,10 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig, genera
     sizes = population_sizes(config)
     for i, size in enumerate(sizes):
         noise = _noise(config, n, size, mean.shape[1:], generators, mean.dtype).to(mean.device)
-        samples = mean[:, None] + capped_variance(mean, var, lower, upper).sqrt()[:, None] * noise
+        if config.bounds == "cap":
+            samples = mean[:, None] + capped_variance(mean, var, lower, upper).sqrt()[:, None] * noise
+        else:  # the iCEM paper's: samples clipped, so that a mean near a bound keeps its spread
+            samples = (mean[:, None] + var.sqrt()[:, None] * noise).clamp(lower, upper)
         extra = [carried] if carried is not None else []
         if i == len(sizes) - 1 and keep:  # the mean is reused too, where elites are
             extra.append(mean[:, None])

@@ -2,8 +2,9 @@
 
 Each env step: for all N envs together, build the planner's objective from the current
 observations and histories, optimise (CEM, or iCEM by `planner.kind`), apply the first action
-(CEM: of the mean; iCEM: of the best sequence seen), shift the mean by one step as the next warm
-start (and iCEM's elites, which join the next step's first iteration).
+(CEM: of the mean; iCEM: of the best sequence seen, or of the mean by `planner.execute`), shift
+the mean by one step as the next warm start (and iCEM's elites, which join the next step's
+first iteration).
 """
 
 from __future__ import annotations
@@ -48,7 +49,8 @@ class MPC:
         objective = self.objective_factory(obs, histories, log_factors, self.generators)
         if self.cem.kind == "icem":
             result = icem.optimize(objective, self.solution, self.cem, self.generators, self.elites)
-            self.plan, mean, self.elites = result.best, result.mean, shift(result.elites)
+            self.plan = result.best if self.cem.execute == "best" else result.mean
+            mean, self.elites = result.mean, shift(result.elites)
         else:
             self.plan = mean = optimize(objective, self.solution, self.cem, self.generators)
         self.solution = shift(mean)

@@ -117,7 +117,7 @@ properties:
     type: object
     additionalProperties: false
     required: [kind, horizon, population, elites, iterations, alpha, init_var, noise_beta, population_decay,
-               keep_elites, particles, rows_per_pass, precision]
+               keep_elites, bounds, execute, particles, rows_per_pass, precision]
     properties:
       kind: {description: "cem or icem (the values: hpm.specs.PLANNER_KINDS, filled in by hpm.config)"}
       horizon: {$ref: "#/$defs/positive_int"}
@@ -130,6 +130,8 @@ properties:
       population_decay: {description: "icem: the population shrinks by this factor per iteration", type: number,
                          minimum: 1}
       keep_elites: {description: "icem: fraction of the elites kept", type: number, minimum: 0, maximum: 1}
+      bounds: {description: "icem: cap or clip (the values: hpm.specs.ICEM_BOUNDS, filled in by hpm.config)"}
+      execute: {description: "icem: best or mean (the values: hpm.specs.ICEM_EXECUTE, filled in by hpm.config)"}
       particles: {$ref: "#/$defs/positive_int"}
       rows_per_pass:
         description: bound on the rows of one model forward pass (envs are grouped); 0 for no bound
