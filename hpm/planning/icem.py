@@ -12,7 +12,7 @@ Against CEM (hpm.planning.cem), whose Gaussian, variance cap (`bounds: cap`) and
   in any iteration is what is executed (CEM executes the mean; `execute: mean` does so too);
 - with `bounds: clip` the samples are drawn with the variance uncapped and clipped to the action
   bounds, as the iCEM paper and mbrl-lib's ICEMOptimizer do; `cap` keeps CEM's variance cap.
-With beta = 0, no decay and no elites kept, its means are CEM's, draw for draw.
+With beta = 0, no decay, no elites kept and the cap, its means are CEM's, draw for draw.
 docs/methods.md ("Planner") says how it is used; mbrl-lib's ICEMOptimizer is the reference
 implementation the benchmarks compare against.
 """
