@@ -34,7 +34,6 @@ old hydra, so those three go in without their dependencies), with this project b
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import itertools
 import math
 import statistics
@@ -64,7 +63,7 @@ from hpm.world import WorldModel
 ENV = "halfcheetah"
 PAPER = load_config(DEFAULT_CONFIG)
 CEM = pipeline.planner_config(PAPER)  # the paper's: 200 x 30 x 5, 50 elites, alpha 0.1
-PLANNERS = {"cem": CEM, "icem": dataclasses.replace(CEM, kind="icem")}  # iCEM: config.yaml's options
+PLANNERS = {"cem": CEM, "icem": pipeline.planner_config(PAPER, kind="icem")}  # iCEM: config.yaml's options
 PARTICLES, CONTEXT_DIM, ENSEMBLE, HIDDEN, LAYERS = 20, 10, 5, 200, 4
 
 

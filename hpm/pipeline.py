@@ -14,7 +14,7 @@ from typing import Any
 from hpm import artifacts, catalog
 from hpm.config import planner_of
 from hpm.settings import EVALUATION_SPLITS, SPLIT_FACTORS, setting_id, settings_of
-from hpm.specs import CEMConfig, DynamicsConfig, TrainConfig
+from hpm.specs import ICEM_OPTIONS, CEMConfig, DynamicsConfig, TrainConfig
 
 DATA_SPLITS = tuple(SPLIT_FACTORS)
 
@@ -149,16 +149,24 @@ def evaluation_targets(config: Mapping) -> list[str]:
             if run_has(config, method, template)]
 
 
-def _model_and_planner(config: Mapping, env: str | None = None) -> dict[str, Any]:
+def planner_spec(planner: Mapping[str, Any]) -> dict[str, Any]:
+    """The planner keys a job is given: for CEM without iCEM's options, which it does not read,
+    so that Snakemake's params (which rerun a job when they change) and the job's spec stay what
+    they are when iCEM's options change (hpm.specs.CEMConfig)."""
+    return {key: value for key, value in planner.items()
+            if planner["kind"] == "icem" or key not in ICEM_OPTIONS}
+
+
+def _model_and_planner(config: Mapping, env: str | None = None, **planner_overrides) -> dict[str, Any]:
     model = dict(config["model"])
-    planner = planner_of(config, env)
+    planner = {**planner_of(config, env), **planner_overrides}
     planner.pop("precision")  # how, not what: a job option (--precision), like `device`
     return {
         "history_length": model.pop("history_length"),
         "dynamics": model,
         "particles": planner.pop("particles"),
         "rows_per_pass": planner.pop("rows_per_pass"),
-        "planner": planner,
+        "planner": planner_spec(planner),
     }
 
 
@@ -191,7 +199,7 @@ def dynamics_config(config: Mapping, **overrides) -> DynamicsConfig:
 def planner_config(config: Mapping, env: str | None = None, **overrides) -> CEMConfig:
     """The config's planner (key `planner`, with `planner.by_env`'s entry for `env` where one is
     given), with any field replaced."""
-    return dataclasses.replace(CEMConfig(**_model_and_planner(config, env)["planner"]), **overrides)
+    return CEMConfig(**_model_and_planner(config, env, **overrides)["planner"])
 
 
 def train_fingerprint(config: Mapping, env: str, method: str, seed: int) -> str:

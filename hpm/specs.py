@@ -55,7 +55,10 @@ def particles_problem(particles: int, ensemble_size: int) -> str | None:
 @dataclass(frozen=True)
 class CEMConfig:
     """config key `planner` (without particles, rows_per_pass and precision, which belong to the
-    rollout and the job): the cross-entropy method, or iCEM with its five options."""
+    rollout and the job): the cross-entropy method, or iCEM with its five options. CEM does not
+    read iCEM's options: a CEM planner holds None for them, whatever it was given, so that a CEM
+    job's spec (and with it Snakemake's params, which rerun a job when they change) does not
+    change when iCEM gains an option or config.yaml changes one (hpm.pipeline.planner_spec)."""
 
     kind: str  # one of PLANNER_KINDS
     horizon: int
@@ -64,19 +67,26 @@ class CEMConfig:
     iterations: int
     alpha: float  # weight of the previous mean/variance in the update
     init_var: float
-    noise_beta: float  # iCEM: exponent of the noise's power spectrum along the horizon (0: white)
-    population_decay: float  # iCEM: iteration i samples population / decay^i (at least 2 x elites)
-    keep_elites: float  # iCEM: fraction of the elites carried to the next iteration and env step
-    bounds: str  # iCEM: one of ICEM_BOUNDS, how the samples are kept within the action bounds
-    execute: str  # iCEM: one of ICEM_EXECUTE, the best sequence seen or the Gaussian's mean (as CEM)
+    noise_beta: float | None = None  # iCEM: exponent of the noise's power spectrum along the horizon (0: white)
+    population_decay: float | None = None  # iCEM: iteration i samples population / decay^i (at least 2 x elites)
+    keep_elites: float | None = None  # iCEM: fraction of the elites carried to the next iteration and env step
+    bounds: str | None = None  # iCEM: one of ICEM_BOUNDS, how the samples are kept within the action bounds
+    execute: str | None = None  # iCEM: one of ICEM_EXECUTE, the best sequence seen or the Gaussian's mean (as CEM)
 
     def __post_init__(self):
         if self.kind not in PLANNER_KINDS:
             raise ValueError(f"planner: kind {self.kind!r} is not one of {', '.join(PLANNER_KINDS)}")
-        if self.bounds not in ICEM_BOUNDS:
-            raise ValueError(f"planner: bounds {self.bounds!r} is not one of {', '.join(ICEM_BOUNDS)}")
-        if self.execute not in ICEM_EXECUTE:
-            raise ValueError(f"planner: execute {self.execute!r} is not one of {', '.join(ICEM_EXECUTE)}")
+        if self.kind == "cem":
+            for name in ICEM_OPTIONS:  # not read: dropped, so that equal CEM planners compare equal
+                object.__setattr__(self, name, None)
+        else:
+            missing = [name for name in ICEM_OPTIONS if getattr(self, name) is None]
+            if missing:
+                raise ValueError(f"planner: kind 'icem' needs {', '.join('planner.' + m for m in missing)}")
+            if self.bounds not in ICEM_BOUNDS:
+                raise ValueError(f"planner: bounds {self.bounds!r} is not one of {', '.join(ICEM_BOUNDS)}")
+            if self.execute not in ICEM_EXECUTE:
+                raise ValueError(f"planner: execute {self.execute!r} is not one of {', '.join(ICEM_EXECUTE)}")
         problem = elites_problem(self.elites, self.population)
         if problem:
             raise ValueError(f"planner.elites: {problem}")
@@ -127,6 +137,8 @@ class TrainConfig:
     def from_dict(cls, d: dict[str, Any]) -> TrainConfig:
         d = dict(d)
         d["dynamics"] = DynamicsConfig(**d["dynamics"])
-        # `bounds` and `execute` may be absent from a saved planner: such a model planned with cap and best
-        d["planner"] = CEMConfig(**{"bounds": "cap", "execute": "best", **d["planner"]})
+        planner = dict(d["planner"])
+        if planner["kind"] == "icem":  # an iCEM model saved before `bounds` and `execute` planned with cap and best
+            planner = {"bounds": "cap", "execute": "best", **planner}
+        d["planner"] = CEMConfig(**planner)
         return cls(**d)

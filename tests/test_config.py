@@ -129,6 +129,28 @@ def test_the_schemas_enums_are_the_codes_names():
     assert properties["device"]["enum"] == list(DEVICE_CHOICES)
 
 
+def test_a_cem_jobs_spec_does_not_change_with_icems_options(config):
+    """A CEM job's spec (Snakemake's params) leaves out iCEM's options, which CEM does not read,
+    so that changing one reruns no CEM job; an iCEM job's spec carries them all, and an iCEM
+    planner missing one is refused with the key's name."""
+    from hpm import pipeline
+    from hpm.specs import ICEM_OPTIONS, CEMConfig
+
+    changed = copy.deepcopy(config)
+    changed["planner"].update(noise_beta=0.0, bounds="clip", execute="mean")
+    validate_config(changed)
+    for spec in (pipeline.train_spec, pipeline.returns_spec):
+        assert spec(changed, "halfcheetah", "cadm", 0) == spec(config, "halfcheetah", "cadm", 0)
+        assert not set(ICEM_OPTIONS) & set(spec(config, "halfcheetah", "cadm", 0)["planner"])
+    changed["planner"]["kind"] = "icem"
+    icem_planner = pipeline.returns_spec(changed, "halfcheetah", "cadm", 0)["planner"]
+    assert {key: icem_planner[key] for key in ("noise_beta", "bounds", "execute")} == {
+        "noise_beta": 0.0, "bounds": "clip", "execute": "mean"}
+    del icem_planner["keep_elites"]
+    with pytest.raises(ValueError, match="kind 'icem' needs planner.keep_elites"):
+        CEMConfig(**icem_planner)
+
+
 def test_an_envs_planner_override_reaches_its_runs_only(config):
     """planner.by_env replaces the planner's keys for that env's training and returns runs; the
     other envs' runs keep theirs, and so their fingerprints (no retraining for an override

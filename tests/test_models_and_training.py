@@ -209,10 +209,16 @@ def test_model_file_round_trip_and_corruption(tmp_path, initial_data):
     assert (tmp_path / "again.pt").read_bytes() == saved  # the same model, the same bytes
     for key, value in world.state_dict().items():
         torch.testing.assert_close(loaded.state_dict()[key], value)
-    without_bounds = load_torch(tmp_path / "again.pt")
-    del without_bounds["config"]["planner"]["bounds"]  # a model file whose planner does not say
+    assert config.planner.noise_beta is None  # a CEM model file holds none of iCEM's options
+    icem_config = dataclasses.replace(config, planner=planner(kind="icem", horizon=5, population=20, elites=5,
+                                                              iterations=2))
+    save_world(loaded, icem_config, tmp_path / "icem.pt")
+    without_bounds = load_torch(tmp_path / "icem.pt")
+    for key in ("bounds", "execute"):  # an iCEM model file saved before the two options
+        del without_bounds["config"]["planner"][key]
     save_torch(without_bounds, tmp_path / "without_bounds.pt")
-    assert load_world(tmp_path / "without_bounds.pt")[1] == config  # read as the cap, config.yaml's
+    old_planner = load_world(tmp_path / "without_bounds.pt")[1].planner
+    assert (old_planner.bounds, old_planner.execute) == ("cap", "best")  # how such a model planned
     (tmp_path / "model.pt").write_bytes(b"not a model")
     with pytest.raises(ModelFileError, match="model.pt is unreadable"):
         load_world(tmp_path / "model.pt")

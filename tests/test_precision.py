@@ -153,8 +153,7 @@ def test_the_job_says_its_precision_and_refuses_what_the_cpu_lacks(tmp_path, tra
     spec = ('{"env_name": "pendulum", "method": "vanilla", "seed": 0, "base_seed": 0, "backend": "model", '
             '"splits": {"test": [{"mass": 1.0, "length": 1.0}]}, "episodes_per_setting": 1, "episode_length": 2, '
             '"planner": {"kind": "cem", "horizon": 2, "population": 8, "elites": 2, "iterations": 1, "alpha": 0.1, '
-            '"init_var": 0.25, "noise_beta": 2.0, "population_decay": 1.25, "keep_elites": 0.3, "bounds": "cap", '
-            '"execute": "best"}, '
+            '"init_var": 0.25}, '
             '"history_length": 10, "particles": 2}')
     args = ["returns", "--spec", spec, "--model", str(tmp_path / "model.pt"), "--device", "cpu"]
     assert cli.main(args + ["--out", str(tmp_path / "returns.csv"), "--precision", "auto"]) == 0
