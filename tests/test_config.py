@@ -213,6 +213,22 @@ def test_the_figure4_rounds_slice_doubles_the_rounds_of_vanilla_hpm_and_oracle_o
         {k: v for k, v in full["training"].items() if k != "iterations"}
 
 
+def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on_pendulum_for_3_seeds(repo):
+    from hpm import pipeline
+
+    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
+                         repo / "runs/figure4-pendulum/slice.yaml")
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed)
+                                            for method in ("hpm", "oracle", "true_dynamics", "vanilla")
+                                            for seed in (0, 1, 2)]
+    assert pipeline.planner_config(config, "pendulum").horizon == 25  # the preset's pendulum planner
+    # the recorded runs are the preset's own: the overlay narrows, it changes no fingerprint
+    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    for method in ("hpm", "oracle", "vanilla"):
+        assert pipeline.train_fingerprint(config, "pendulum", method, 1) == pipeline.train_fingerprint(
+            full, "pendulum", method, 1)
+
+
 def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):
     from hpm import pipeline
 
