@@ -159,14 +159,16 @@ def planner_spec(planner: Mapping[str, Any]) -> dict[str, Any]:
 
 def _model_and_planner(config: Mapping, env: str | None = None, **planner_overrides) -> dict[str, Any]:
     model = dict(config["model"])
-    planner = {**planner_of(config, env), **planner_overrides}
+    planner = planner_of(config, env)
     planner.pop("precision")  # how, not what: a job option (--precision), like `device`
+    particles, rows_per_pass = planner.pop("particles"), planner.pop("rows_per_pass")
     return {
         "history_length": model.pop("history_length"),
         "dynamics": model,
-        "particles": planner.pop("particles"),
-        "rows_per_pass": planner.pop("rows_per_pass"),
-        "planner": planner_spec(planner),
+        "particles": particles,
+        "rows_per_pass": rows_per_pass,
+        # overrides only replace CEMConfig's fields (a job key given as one is refused by it)
+        "planner": planner_spec({**planner, **planner_overrides}),
     }
 
 
