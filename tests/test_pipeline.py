@@ -46,6 +46,24 @@ def test_dry_run_lists_every_collect_job(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+def test_every_call_gets_a_job_rate_limit_that_wakes_the_scheduler_rarely(monkeypatch):
+    # Snakemake's own default (100/1s) re-arms a one-second timer per scheduling pass, one chain
+    # per finished job: a long local run spends a large share of a core on scheduling passes
+    # (docs/performance.md). The workflow profile, which Snakemake loads beside the Slurm profile
+    # too, sets ten seconds at the same rate cap; the process waits for its last timers at exit,
+    # so the timespan stays short. A command-line value still overrides it.
+    from snakemake.cli import parse_args
+
+    monkeypatch.chdir(REPO)
+    for extra in ([], ["--profile", "workflow/profiles/slurm"]):
+        _, args = parse_args([*extra, "-n", "all"])
+        limit = args.max_jobs_per_timespan
+        assert 10 <= limit.timespan <= 15, extra
+        assert limit.max_jobs / limit.timespan >= 100, extra  # no tighter than Snakemake's default
+    _, args = parse_args(["-n", "all", "--max-jobs-per-timespan", "100/1s"])
+    assert args.max_jobs_per_timespan.timespan == 1
+
+
 def test_smoke_run_writes_valid_data(smoke_run):
     expected, config = expected_data_files()
     written = {str(p.relative_to(smoke_run)) for p in (smoke_run / "results" / "data").rglob("*") if p.is_file()}
