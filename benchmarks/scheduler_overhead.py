@@ -24,6 +24,8 @@ import textwrap
 import time
 from pathlib import Path
 
+from planner_throughput import cpu_model  # beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # Runs snakemake's CLI in this process and, at exit, writes the process's own CPU time
@@ -41,13 +43,6 @@ WRAPPER = textwrap.dedent("""
 """)
 
 
-def cpu_model() -> str:
-    for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown"
-
-
 def threads_of(pid: int) -> int:
     try:
         for line in open(f"/proc/{pid}/status"):
@@ -62,20 +57,21 @@ def run(configfile: Path, jobs: int, timespan: str) -> dict:
     with tempfile.TemporaryDirectory(prefix="scheduler_overhead_") as workdir:
         cpu_file = Path(workdir) / "snakemake_cpu_s"
         command = [sys.executable, "-c", WRAPPER, str(cpu_file), "-j", str(jobs),
-                   "--directory", workdir, "--configfile", str(configfile), "--quiet", "all"]
+                   "--directory", workdir, "--configfile", str(configfile), "all"]
         if timespan != "profile":
             command += ["--max-jobs-per-timespan", timespan]
+        log = Path(workdir) / "snakemake.log"  # a file, not a pipe nobody reads while it runs
         start = time.perf_counter()
-        process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        peak_threads = 0
-        while process.poll() is None:
-            peak_threads = max(peak_threads, threads_of(process.pid))
-            time.sleep(0.5)
+        with open(log, "w") as output:
+            process = subprocess.Popen(command, cwd=ROOT, stdout=output, stderr=subprocess.STDOUT)
+            peak_threads = 0
+            while process.poll() is None:
+                peak_threads = max(peak_threads, threads_of(process.pid))
+                time.sleep(0.5)
         wall = time.perf_counter() - start
-        stderr = process.stderr.read()
         if process.returncode != 0:
             raise SystemExit(f"snakemake with --max-jobs-per-timespan {timespan} failed "
-                             f"(exit {process.returncode}):\n{stderr[-3000:]}")
+                             f"(exit {process.returncode}):\n{log.read_text()[-3000:]}")
         return {"timespan": timespan, "wall_s": wall, "snakemake_cpu_s": float(cpu_file.read_text()),
                 "peak_threads": peak_threads}
 
