@@ -5,7 +5,7 @@ the MPC episodes visit.
     python benchmarks/learning_diagnostics.py --env halfcheetah --method vanilla --seed 0 \
         --iterations 10 --episodes-per-iteration 10 --epochs 50 [--random-episodes 1] \
         [--hidden 128 --layers 3] [--horizon 15 --population 60 --elites 12 --cem-iterations 3 \
-        --particles 5] [--reference] [--out diagnostics.csv]
+        --particles 5] [--reference [--reference-data]] [--out diagnostics.csv]
 
 Per iteration (before the model is refitted on that iteration's episodes, i.e. on states it has
 not been trained on) it prints:
@@ -22,7 +22,13 @@ Then the fit: gradient steps so far and the last epoch's loss.
 
 --reference also plans in the true dynamics (the same planner, one episode per training
 setting) and prints that return with the random-action return: the two ends of the gap a learned
-agent closes (hpm.report.tables).
+agent closes (hpm.report.tables). With --reference-data those true-dynamics episodes join the
+initial data: whether a model that has seen the task solved from the start then plans with it
+tells a lack of such data (exploration) from a model that cannot represent the task. Then each
+iteration also prints, on those episodes (before that iteration's fit, so they have been in its
+data since iteration 0): ref1/ref10, the 1- and 10-step errors, and ref_executed/ref_realised,
+the model's H-step return for their own actions against the rewards they got, and ref_planned,
+the model's return for what the agent's planner chooses in the model at those same states.
 """
 
 from __future__ import annotations
@@ -44,6 +50,10 @@ from hpm.planning.mpc import MPC, ModelObjectiveFactory, true_objective_factory
 from hpm.planning.rollouts import ModelRollout
 from hpm.seeding import derive_seed
 from hpm.training import loop
+
+# With --reference-data: the model's errors and H-step returns on the true-dynamics episodes.
+REFERENCE_COLUMNS = (("ref1", 7, 3), ("ref10", 7, 3), ("ref_planned", 11, 1), ("ref_executed", 12, 1),
+                     ("ref_realised", 12, 1))
 
 
 class RecordingPolicy:
@@ -81,6 +91,35 @@ def exploitation(policy: RecordingPolicy, episodes, horizon: int) -> dict[str, f
     return {"planned": float(planned.mean()), "executed": float(executed.mean()), "realised": float(realised.mean())}
 
 
+@torch.no_grad()
+def model_returns(world, mpc: MPC, rollout: ModelRollout, episodes, horizon: int, history_length: int,
+                  seeds: list[int]) -> dict[str, float]:
+    """On recorded episodes (another policy's: the true-dynamics planner's), from every start
+    with H steps left: `ref_executed`, the model's H-step return for the episode's own actions
+    (mean prediction, z from the history there); `ref_realised`, the rewards recorded; and
+    `ref_planned`, the model's return for the plan that `mpc` (the agent's planner in this model)
+    chooses at those same states, replayed in order so that its warm start is as in an episode.
+    ref_planned well under ref_executed: the planner does not find in the model what the model
+    itself rates higher."""
+    parts = [TransitionSet.from_episodes([e], history_length) for e in episodes]
+    starts = len(parts[0]) - horizon + 1
+    obs, histories, log_factors = (torch.stack([getattr(ts, k) for ts in parts]) for k in
+                                   ("observations", "histories", "log_factors"))  # (N, T, ...)
+    z = torch.stack([world.online_context(ts.observations, ts.histories, ts.log_factors) for ts in parts])
+    plans = torch.stack([torch.stack([ts.actions[t:t + horizon] for t in range(starts)]) for ts in parts])
+    executed = rollout.returns(obs[:, :starts].flatten(0, 1), plans.flatten(0, 1)[:, None],
+                               z[:, :starts].flatten(0, 1))[:, 0]
+    rewards = np.stack([e.rewards for e in episodes])
+    realised = np.stack([rewards[:, t:t + horizon].sum(1) for t in range(starts)], 1)
+    mpc.reset(seeds)
+    planned = []
+    for t in range(starts):
+        mpc.act(obs[:, t], histories[:, t], log_factors[:, t])
+        planned.append(rollout.returns(obs[:, t], mpc.plan[:, None], z[:, t])[:, 0])
+    return {"ref_executed": float(executed.mean()), "ref_realised": float(realised.mean()),
+            "ref_planned": float(torch.stack(planned).mean())}
+
+
 def state_errors(world, files, history_length: int) -> tuple[float, float]:
     rows = pd.DataFrame(prediction_errors(world, files, [1, 10], history_length))
     by_horizon = rows.groupby("horizon")["mse_normalized"].mean()
@@ -112,8 +151,12 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=50, help="per iteration")
     add_model_and_planner_arguments(parser)
     parser.add_argument("--reference", action="store_true", help="also plan in the true dynamics")
+    parser.add_argument("--reference-data", action="store_true",
+                        help="with --reference: add its true-dynamics episodes to the initial data")
     parser.add_argument("--out", help="CSV of the per-iteration figures")
     args = parser.parse_args()
+    if args.reference_data and not args.reference:
+        parser.error("--reference-data needs --reference (its episodes are the data it adds)")
     torch.set_num_threads(args.threads)
     paper = load_config(DEFAULT_CONFIG)
     planner = planner_of(args, paper)
@@ -134,19 +177,25 @@ def main() -> None:
         started = time.perf_counter()
         seeds = [derive_seed(0, "diagnostics-reference", i) for i in range(len(settings))]
         mpc = MPC(true_objective_factory(args.env, settings), planner, initial[0].actions.shape[1])
-        true_returns = [e.rewards.sum() for e in run_episodes(make_envs(args.env, settings, args.episode_length), mpc,
-                                                                seeds, config.history_length)]
+        reference = run_episodes(make_envs(args.env, settings, args.episode_length), mpc, seeds, config.history_length)
+        true_returns = [e.rewards.sum() for e in reference]
+        if args.reference_data:  # the model then sees what the task's solution looks like from the start
+            initial += reference
         random_returns = [e.rewards.sum() for e in heldout]
         print(f"reference: true dynamics {np.mean(true_returns):.1f} (per setting {np.round(true_returns, 1)}), "
               f"random actions {np.mean(random_returns):.1f}; {time.perf_counter() - started:.0f} s")
     act_dim = initial[0].actions.shape[1]
-    trajectories = len(settings) * args.random_episodes + (args.iterations - 1) * args.episodes_per_iteration
+    trajectories = (len(settings) * (args.random_episodes + args.reference_data)
+                    + (args.iterations - 1) * args.episodes_per_iteration)
     world = loop.build_world(config, initial[0].observations.shape[1], act_dim, trajectories)
     optimizer = loop.make_optimizer(world, config)
     rollout = ModelRollout(world.dynamics, envs.env_class(args.env).reward, args.particles)
     collected, rows, gradient_steps = [], [], 0
-    print(f"{'it':>3} {'trans':>6} {'steps':>7} {'return':>8} {'err1':>7} {'err10':>8} {'rand1':>7} {'rand10':>8} "
-          f"{'planned':>8} {'executed':>8} {'realised':>8} {'loss':>8} {'s':>5}")
+    header = (f"{'it':>3} {'trans':>6} {'steps':>7} {'return':>8} {'err1':>7} {'err10':>8} {'rand1':>7} {'rand10':>8} "
+              f"{'planned':>8} {'executed':>8} {'realised':>8} {'loss':>8} {'s':>5}")
+    if args.reference_data:
+        header += "".join(f" {k:>{w}}" for k, w, _ in REFERENCE_COLUMNS)
+    print(header)
     for iteration in range(args.iterations):
         started = time.perf_counter()
         row = {"iteration": iteration}
@@ -161,6 +210,12 @@ def main() -> None:
             row["err1"], row["err10"] = state_errors(world, new, config.history_length)
             row["rand1"], row["rand10"] = state_errors(world, heldout, config.history_length)
             row.update(exploitation(policy, new, args.horizon))
+            if args.reference_data:  # in the data since iteration 0: how well the model has learnt them
+                row["ref1"], row["ref10"] = state_errors(world, reference, config.history_length)
+                replay = MPC(ModelObjectiveFactory(world, args.env, args.particles), planner, act_dim)
+                row.update(model_returns(world, replay, rollout, reference, args.horizon, config.history_length,
+                                         [derive_seed(0, "diagnostics-replay", iteration, i)
+                                          for i in range(len(reference))]))
             collected.extend(new)
         data = TransitionSet.from_episodes(initial + collected, config.history_length)
         fit_rng = np.random.default_rng(derive_seed(0, "diagnostics-fit", args.env, args.seed, iteration))
@@ -171,10 +226,12 @@ def main() -> None:
         rows.append(row)
         shown = {k: row.get(k, np.nan) for k in ("return", "err1", "err10", "rand1", "rand10", "planned", "executed",
                                                  "realised")}
-        print(f"{iteration:>3} {len(data):>6} {gradient_steps:>7} {shown['return']:>8.1f} {shown['err1']:>7.3f} "
-              f"{shown['err10']:>8.3f} {shown['rand1']:>7.3f} {shown['rand10']:>8.3f} {shown['planned']:>8.1f} "
-              f"{shown['executed']:>8.1f} {shown['realised']:>8.1f} {row['loss']:>8.3f} {row['seconds']:>5.0f}",
-              flush=True)
+        line = (f"{iteration:>3} {len(data):>6} {gradient_steps:>7} {shown['return']:>8.1f} {shown['err1']:>7.3f} "
+                f"{shown['err10']:>8.3f} {shown['rand1']:>7.3f} {shown['rand10']:>8.3f} {shown['planned']:>8.1f} "
+                f"{shown['executed']:>8.1f} {shown['realised']:>8.1f} {row['loss']:>8.3f} {row['seconds']:>5.0f}")
+        if args.reference_data:
+            line += "".join(f" {row.get(k, np.nan):>{w}.{d}f}" for k, w, d in REFERENCE_COLUMNS)
+        print(line, flush=True)
     if args.out:
         pd.DataFrame(rows).to_csv(args.out, index=False)
 
