@@ -92,32 +92,19 @@ def exploitation(policy: RecordingPolicy, episodes, horizon: int) -> dict[str, f
 
 
 @torch.no_grad()
-def model_returns(world, mpc: MPC, rollout: ModelRollout, episodes, horizon: int, history_length: int,
-                  seeds: list[int]) -> dict[str, float]:
-    """On recorded episodes (another policy's: the true-dynamics planner's), from every start
-    with H steps left: `ref_executed`, the model's H-step return for the episode's own actions
-    (mean prediction, z from the history there); `ref_realised`, the rewards recorded; and
-    `ref_planned`, the model's return for the plan that `mpc` (the agent's planner in this model)
-    chooses at those same states, replayed in order so that its warm start is as in an episode.
-    ref_planned well under ref_executed: the planner does not find in the model what the model
-    itself rates higher."""
+def replayed_exploitation(policy: RecordingPolicy, episodes, horizon: int, history_length: int,
+                          seeds: list[int]) -> dict[str, float]:
+    """exploitation() on recorded episodes another policy produced (the true-dynamics planner's):
+    `policy` plans at their states, replayed in order so that its warm start is as in an episode,
+    but their own actions are what `executed` and `realised` score. ref_planned well under
+    ref_executed: the planner does not find in the model what the model itself rates higher."""
     parts = [TransitionSet.from_episodes([e], history_length) for e in episodes]
-    starts = len(parts[0]) - horizon + 1
     obs, histories, log_factors = (torch.stack([getattr(ts, k) for ts in parts]) for k in
                                    ("observations", "histories", "log_factors"))  # (N, T, ...)
-    z = torch.stack([world.online_context(ts.observations, ts.histories, ts.log_factors) for ts in parts])
-    plans = torch.stack([torch.stack([ts.actions[t:t + horizon] for t in range(starts)]) for ts in parts])
-    executed = rollout.returns(obs[:, :starts].flatten(0, 1), plans.flatten(0, 1)[:, None],
-                               z[:, :starts].flatten(0, 1))[:, 0]
-    rewards = np.stack([e.rewards for e in episodes])
-    realised = np.stack([rewards[:, t:t + horizon].sum(1) for t in range(starts)], 1)
-    mpc.reset(seeds)
-    planned = []
-    for t in range(starts):
-        mpc.act(obs[:, t], histories[:, t], log_factors[:, t])
-        planned.append(rollout.returns(obs[:, t], mpc.plan[:, None], z[:, t])[:, 0])
-    return {"ref_executed": float(executed.mean()), "ref_realised": float(realised.mean()),
-            "ref_planned": float(torch.stack(planned).mean())}
+    policy.reset(seeds)
+    for t in range(len(episodes[0].rewards) - horizon + 1):
+        policy.act(obs[:, t], histories[:, t], log_factors[:, t])
+    return {f"ref_{k}": v for k, v in exploitation(policy, episodes, horizon).items()}
 
 
 def state_errors(world, files, history_length: int) -> tuple[float, float]:
@@ -126,10 +113,18 @@ def state_errors(world, files, history_length: int) -> tuple[float, float]:
     return float(by_horizon[1]), float(by_horizon[10])
 
 
+def add_planner_arguments(parser: argparse.ArgumentParser) -> None:
+    """CEM's sizes (defaults: the quick preset's), as planner_of reads them."""
+    for name, default in (("horizon", 15), ("population", 60), ("elites", 12), ("cem-iterations", 3)):
+        parser.add_argument(f"--{name}", type=int, default=default)
+
+
 def add_model_and_planner_arguments(parser: argparse.ArgumentParser) -> None:
     """The model's and the planner's sizes (defaults: the quick preset's) and the threads."""
-    for name, default in (("hidden", 128), ("layers", 3), ("horizon", 15), ("population", 60), ("elites", 12),
-                          ("cem-iterations", 3), ("particles", 5), ("threads", 1)):
+    for name, default in (("hidden", 128), ("layers", 3)):
+        parser.add_argument(f"--{name}", type=int, default=default)
+    add_planner_arguments(parser)
+    for name, default in (("particles", 5), ("threads", 1)):
         parser.add_argument(f"--{name}", type=int, default=default)
 
 
@@ -212,10 +207,11 @@ def main() -> None:
             row.update(exploitation(policy, new, args.horizon))
             if args.reference_data:  # in the data since iteration 0: how well the model has learnt them
                 row["ref1"], row["ref10"] = state_errors(world, reference, config.history_length)
-                replay = MPC(ModelObjectiveFactory(world, args.env, args.particles), planner, act_dim)
-                row.update(model_returns(world, replay, rollout, reference, args.horizon, config.history_length,
-                                         [derive_seed(0, "diagnostics-replay", iteration, i)
-                                          for i in range(len(reference))]))
+                replay = RecordingPolicy(MPC(ModelObjectiveFactory(world, args.env, args.particles), planner,
+                                             act_dim), world, rollout)
+                row.update(replayed_exploitation(replay, reference, args.horizon, config.history_length,
+                                                 [derive_seed(0, "diagnostics-replay", iteration, i)
+                                                  for i in range(len(reference))]))
             collected.extend(new)
         data = TransitionSet.from_episodes(initial + collected, config.history_length)
         fit_rng = np.random.default_rng(derive_seed(0, "diagnostics-fit", args.env, args.seed, iteration))

@@ -20,7 +20,7 @@ import argparse
 import mujoco
 import numpy as np
 import torch
-from learning_diagnostics import planner_of  # beside this script
+from learning_diagnostics import add_planner_arguments, planner_of  # beside this script
 
 from hpm import envs
 from hpm.config import DEFAULT_CONFIG, load_config
@@ -35,8 +35,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--seed", type=int, default=123, help="the reset's seed")
     parser.add_argument("--every", type=int, default=10, help="print every this many steps")
-    for name, default in (("horizon", 15), ("population", 60), ("elites", 12), ("cem-iterations", 3)):
-        parser.add_argument(f"--{name}", type=int, default=default)
+    add_planner_arguments(parser)
     args = parser.parse_args()
     torch.set_num_threads(1)
     cls = envs.env_class(args.env)
