@@ -229,6 +229,21 @@ def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on
             full, "pendulum", method, 1)
 
 
+def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with_5_fits(repo):
+    from hpm import pipeline
+
+    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
+                         repo / "runs/figure4-pendulum-baselines/slice.yaml")
+    methods = ("cadm", "hpm", "oracle", "ria", "tmcl", "true_dynamics", "vanilla")
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in (0, 1, 2)]
+    assert config["training"]["iterations"] == 5  # 4 rounds of MPC episodes after the random data's fit
+    assert pipeline.planner_config(config, "pendulum").horizon == 25
+    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    assert {k: v for k, v in config["training"].items() if k != "iterations"} == \
+        {k: v for k, v in full["training"].items() if k != "iterations"}
+    assert config["method_table"]["hpm"]["similarity_refresh"] == 20
+
+
 def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):
     from hpm import pipeline
 

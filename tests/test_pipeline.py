@@ -16,6 +16,7 @@ from hpm import precision
 from hpm.config import load_config
 from hpm.data.episodes import Episodes
 from hpm.evaluation.clustering import SCORE_COLUMNS
+from hpm.report import paper
 
 pytestmark = pytest.mark.pipeline
 
@@ -159,7 +160,8 @@ def test_smoke_run_reports_every_table_and_figure(smoke_run):
         for suffix in (".png", ".pdf"):
             assert (smoke_run / "results" / "figures" / f"{name}{suffix}").stat().st_size > 1000
     claims = pd.read_csv(smoke_run / "results/tables/claims.csv")
-    assert set(claims["verdict"]) <= {"inconclusive", "not run"} and len(claims) == 4  # one seed: never a verdict
+    assert set(claims["verdict"]) <= {"inconclusive", "not run"}  # one seed: never a verdict
+    assert list(claims["claim"]) == list(paper.CLAIMS)
     for name in ("claims", "paper_vs_measured"):  # what the landing page embeds: rounded as in the .md copies
         shown = (smoke_run / "results/tables" / f"{name}.shown.csv").read_text()
         assert not re.search(r"\d\.\d{5,}|e-\d\d", shown), name

@@ -156,6 +156,30 @@ def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned
     assert set(empty["verdict"]) == {"not run"}
 
 
+def test_hpm_against_every_baseline_is_judged_comparison_by_comparison():
+    def same(values):
+        return {seed: {"a": v, "b": v} for seed, v in enumerate(values)}
+    returns = pd.DataFrame(learned_returns().to_dict("records")
+                           + returns_rows("pendulum", "cadm", same([-500, -520, -510]))   # below hpm's -273
+                           + returns_rows("pendulum", "tmcl", same([-260, -300, -280]))   # overlaps hpm's interval
+                           + returns_rows("pendulum", "ria", same([-900, -920, -910])))   # 10% of the gap
+    claim = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_baselines_returns"]
+    assert claim["verdict"] == "inconclusive"
+    evidence = claim["evidence"]
+    assert "pendulum against cadm: hpm -273.3" in evidence and "vs cadm -510.0" in evidence
+    assert "pendulum against tmcl" in evidence and "the 95% intervals overlap" in evidence
+    assert "ria did not learn the task: closes 10% of the gap" in evidence
+    assert "halfcheetah against ria: hpm 310.0" in evidence  # holds there, as in hpm_beats_ria_returns
+    assert "not run: ant against tmcl, ant against cadm, ant against ria, halfcheetah against tmcl" in evidence
+    tmcl = (returns["env"] == "pendulum") & (returns["method"] == "tmcl")
+    returns.loc[tmcl, "return"] = returns.loc[tmcl, "seed"].map({0: -120, 1: -130, 2: -110})  # above hpm's interval
+    assert verdicts_of(returns, three_seed_scores()).loc["hpm_beats_baselines_returns", "verdict"] == "does not hold"
+    learned_pair = returns[(returns["env"] == "halfcheetah")]
+    claim = verdicts_of(learned_pair, three_seed_scores()).loc["hpm_beats_baselines_returns"]
+    assert claim["verdict"] == "holds"  # the one comparison that ran holds; the rest are named as not run
+    assert "not run: ant against tmcl" in claim["evidence"]
+
+
 def test_a_verdict_on_overlapping_intervals_is_inconclusive():
     returns = learned_returns()
     ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")

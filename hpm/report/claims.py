@@ -101,7 +101,14 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
     result = _returns_claim(summary, [(env, "", better, other) for env in paper.CLAIM_ENVS["hpm_beats_ria_returns"]])
     add("hpm_beats_ria_returns", *(result or (NOT_RUN, "no hpm and ria returns for ant or halfcheetah")))
 
-    # 2. HPM clusters best, per env with all four methods, on the split the paper scored
+    # 2. HPM above each of the three baselines in returns, ant, halfcheetah and pendulum
+    result = _returns_claim(summary, [(env, f"against {baseline}", "hpm", baseline)
+                                      for env in paper.CLAIM_ENVS["hpm_beats_baselines_returns"]
+                                      for baseline in paper.BASELINES])
+    add("hpm_beats_baselines_returns",
+        *(result or (NOT_RUN, "no hpm returns beside a baseline's for ant, halfcheetah or pendulum")))
+
+    # 3. HPM clusters best, per env with all four methods, on the split the paper scored
     split = clustering[clustering["split"] == paper.TABLE3_SPLIT].set_index(["env", "method"])
     envs = sorted({env for env, _ in split.index})
     complete = [env for env in envs if all((env, m) in split.index for m in paper.TABLE3_METHODS)]
@@ -120,14 +127,14 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
                          f"{_interval(best, 'ari')}; {', '.join(reasons)}")
         add("hpm_clusters_best", _combined(verdicts), "; ".join(texts))
 
-    # 3. k > 1 above k = 1 (pendulum); hpm is k = 3
+    # 4. k > 1 above k = 1 (pendulum); hpm is k = 3
     k_methods = {int(k): name for k, name in ablations["top_k"].items()}
     pairs = [(env, f"k={k} vs k=1", k_methods[k], k_methods[1]) for env in paper.CLAIM_ENVS["k_above_1_beats_k1"]
              for k in sorted(k_methods) if k > 1 and 1 in k_methods]
     result = _returns_claim(summary, pairs)
     add("k_above_1_beats_k1", *(result or (NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")))
 
-    # 4. CDE above Euclidean
+    # 5. CDE above Euclidean
     cde, euclidean = (ablations["similarity"].get(value) for value in ("cde", "euclidean"))
     result = cde and euclidean and _returns_claim(
         summary, [(env, "", cde, euclidean) for env in paper.CLAIM_ENVS["cde_beats_euclidean"]])

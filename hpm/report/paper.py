@@ -33,6 +33,8 @@ def table3() -> pd.DataFrame:
 
 CLAIMS = {
     "hpm_beats_ria_returns": "HPM's test return beats RIA's in Ant and HalfCheetah (the paper: by about 20%)",
+    "hpm_beats_baselines_returns": "HPM's test return beats every baseline's (TMCL, CaDM, RIA) in Ant, HalfCheetah "
+                                   "and Pendulum (the paper: significantly better)",
     "hpm_clusters_best": "HPM's z cluster better (ARI, held-out episodes of the training settings) than every "
                          "baseline's (TMCL, CaDM, RIA)",
     "k_above_1_beats_k1": "Every k > 1 gives a higher pendulum test return than k = 1 (Figure 5, left)",
@@ -44,6 +46,7 @@ CLAIM_METHODS = {"hpm_beats_ria_returns": ("hpm", "ria")}
 # The envs each claim is judged in (the paper's words above).
 CLAIM_ENVS = {
     "hpm_beats_ria_returns": ("ant", "halfcheetah"),
+    "hpm_beats_baselines_returns": ("ant", "halfcheetah", "pendulum"),
     "k_above_1_beats_k1": ("pendulum",),
     "cde_beats_euclidean": ("pendulum", "halfcheetah"),
 }
