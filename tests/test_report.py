@@ -26,6 +26,11 @@ def returns_rows(env, method, per_seed_setting):
              "return": value} for seed, settings in per_seed_setting.items() for setting, value in settings.items()]
 
 
+def same(values):
+    """The same return in settings a and b, per seed."""
+    return {seed: {"a": v, "b": v} for seed, v in enumerate(values)}
+
+
 def known_returns():
     rows = []
     rows += returns_rows("pendulum", "hpm", {0: {"a": -100, "b": -300}, 1: {"a": -200, "b": -400}})
@@ -113,8 +118,6 @@ def test_paper_comparison_scores_the_training_split_and_shows_the_others():
 def learned_returns():
     """Three seeds of every method, two test settings; random actions (one seed) and true_dynamics
     at both ends: pendulum's gap is -1000 to -100, halfcheetah's -50 to 950."""
-    def same(values):  # the same return in settings a and b, per seed
-        return {seed: {"a": v, "b": v} for seed, v in enumerate(values)}
     rows = returns_rows("pendulum", "random", {0: {"a": -1000, "b": -1000}})
     rows += returns_rows("pendulum", "true_dynamics", same([-100, -100, -100]))
     rows += returns_rows("pendulum", "hpm", {0: {"a": -200, "b": -300}, 1: {"a": -250, "b": -350},
@@ -157,8 +160,6 @@ def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned
 
 
 def test_hpm_against_every_baseline_is_judged_comparison_by_comparison():
-    def same(values):
-        return {seed: {"a": v, "b": v} for seed, v in enumerate(values)}
     returns = pd.DataFrame(learned_returns().to_dict("records")
                            + returns_rows("pendulum", "cadm", same([-500, -520, -510]))   # below hpm's -273
                            + returns_rows("pendulum", "tmcl", same([-260, -300, -280]))   # overlaps hpm's interval
@@ -174,7 +175,7 @@ def test_hpm_against_every_baseline_is_judged_comparison_by_comparison():
     tmcl = (returns["env"] == "pendulum") & (returns["method"] == "tmcl")
     returns.loc[tmcl, "return"] = returns.loc[tmcl, "seed"].map({0: -120, 1: -130, 2: -110})  # above hpm's interval
     assert verdicts_of(returns, three_seed_scores()).loc["hpm_beats_baselines_returns", "verdict"] == "does not hold"
-    learned_pair = returns[(returns["env"] == "halfcheetah")]
+    learned_pair = returns[returns["env"] == "halfcheetah"]
     claim = verdicts_of(learned_pair, three_seed_scores()).loc["hpm_beats_baselines_returns"]
     assert claim["verdict"] == "holds"  # the one comparison that ran holds; the rest are named as not run
     assert "not run: ant against tmcl" in claim["evidence"]
