@@ -17,6 +17,11 @@ FlopCounterMode over the warm-up epoch), the rate they run at, and that rate as 
 float32 2048^2 matmul on the same threads in the same run (planner_throughput.matmul_rate: the
 faster of torch's and oneDNN's, both printed). `--matmul blas onednn` times every method with
 each float32 kernel (hpm.matmul), their rounds interleaved.
+Beside them, per method, the ceiling its dynamics MLP sets: the matmuls of one step of that MLP
+alone (forward, weight gradients, and input gradients but the first layer's; torch's bmm at the
+batch's rows per member, nothing else), their rate, and the step's rate as a fraction of it. That
+ceiling is the whole step's for vanilla, oracle, TMCL and CaDM; RIA's and HPM's relational
+passes run at other row counts.
 The MPC episodes a training run also collects are not in these figures
 (benchmarks/planner_throughput.py times the planner).
 """
@@ -29,7 +34,8 @@ import time
 
 import numpy as np
 import torch
-from planner_throughput import cpu_model, matmul_rate  # beside this script
+from model_layers import seconds_per_call  # beside this script
+from planner_throughput import cpu_model, matmul_rate
 
 from hpm import matmul as hpm_matmul
 from hpm import pipeline
@@ -84,7 +90,7 @@ def main() -> None:
           + f"; the fraction is of the fastest ({reference / 1e9:.1f})")
     backends = args.matmul or [hpm_matmul.backend()]
     print(f"{'method':>8} {'matmul':>7} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8} "
-          f"{'GFLOP/step':>11} {'GFLOP/s':>8} {'of matmul':>10}")
+          f"{'GFLOP/step':>11} {'GFLOP/s':>8} {'of matmul':>10} {'MLP bmm GFLOP/s':>16} {'of MLP bmm':>11}")
     for method in args.methods:
         time_method(args, paper, files, method, backends, reference)
 
@@ -98,6 +104,7 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
     sampler = loop.SegmentSampler(data, config, config.dynamics.ensemble_size)
     steps_per_epoch = max(1, args.transitions // (sampler.trajectories_per_batch * sampler.per_trajectory
                                                   * sampler.segment_length))
+    rows = sampler.trajectories_per_batch * sampler.per_trajectory * sampler.segment_length
     fits, fastest, flops = {}, dict.fromkeys(backends, float("inf")), 0.0
     for backend in backends:
         hpm_matmul.set_backend(backend)
@@ -105,6 +112,7 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         optimizer = loop.make_optimizer(world, config)
         flops = fit_step_flops(world, optimizer, data, config, np.random.default_rng(0))  # and the warm-up epoch
         fits[backend] = (world, optimizer)
+    ceiling = mlp_matmul_rate([layer.weight for layer in world.dynamics.net.layers], rows)
     for round_ in range(args.rounds):
         for backend, (world, optimizer) in fits.items():
             hpm_matmul.set_backend(backend)
@@ -117,7 +125,32 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         fit_seconds = per_step * steps_per_epoch * args.epochs * args.iterations
         rate = flops / per_step
         print(f"{method:>8} {backend:>7} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
-              f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%}")
+              f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%} "
+              f"{ceiling / 1e9:>16.1f} {rate / ceiling:>10.0%}")
+
+
+def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, calls: int = 20, rounds: int = 5) -> float:
+    """FLOP rate of the matmuls one fit step runs through an ensemble MLP with these layer
+    weights (E, in, out), at `rows` per member, and nothing else: each layer's forward product
+    and weight gradient, and the input gradient of every layer but the first (the model's inputs
+    need none). The fastest of `rounds` averages over `calls` (model_layers.seconds_per_call)."""
+    generator = torch.Generator().manual_seed(0)
+    members = weights[0].shape[0]
+    weights = [w.detach() for w in weights]
+    inputs = [torch.randn(members, rows, w.shape[1], generator=generator) for w in weights]
+    output_grads = [torch.randn(members, rows, w.shape[2], generator=generator) for w in weights]
+    layer_flops = [2 * members * rows * w.shape[1] * w.shape[2] for w in weights]
+    flops = 2 * sum(layer_flops) + sum(layer_flops[1:])
+
+    def one_step() -> None:
+        for x, w in zip(inputs, weights, strict=True):
+            torch.bmm(x, w)
+        for x, grad in zip(inputs, output_grads, strict=True):
+            torch.bmm(x.transpose(1, 2), grad)
+        for w, grad in zip(weights[1:], output_grads[1:], strict=True):
+            torch.bmm(grad, w.transpose(1, 2))
+
+    return flops / seconds_per_call(one_step, calls, rounds)
 
 
 if __name__ == "__main__":
