@@ -22,6 +22,8 @@ alone (forward, weight gradients, and input gradients but the first layer's; tor
 batch's rows per member, nothing else), their rate, and the step's rate as a fraction of it. That
 ceiling is the whole step's for vanilla, oracle, TMCL and CaDM; RIA's and HPM's relational
 passes run at other row counts.
+A line before the table times torch's SiLU and its backward per element at one hidden layer's
+shape, the largest cost of a step beside the matmuls.
 The MPC episodes a training run also collects are not in these figures
 (benchmarks/planner_throughput.py times the planner).
 """
@@ -88,6 +90,12 @@ def main() -> None:
     print(f"cpu: {cpu_model()}; float32 matmul 2048^2 on {args.threads} thread(s): "
           + ", ".join(f"{kernel} {rate / 1e9:.1f} GFLOP/s" for kernel, rate in references.items())
           + f"; the fraction is of the fastest ({reference / 1e9:.1f})")
+    members, rows = paper["model"]["ensemble_size"], paper["training"]["batch_size"]
+    forward, backward = silu_seconds_per_element(members, rows, args.hidden)
+    silu_per_step = (forward + backward) * members * rows * args.hidden * args.layers
+    print(f"SiLU at {members} x {rows} rows x {args.hidden}: forward {forward * 1e9:.2f} ns, backward "
+          f"{backward * 1e9:.2f} ns per element; {silu_per_step * 1e3:.1f} ms per step of the model's "
+          f"{args.layers} hidden layers")
     backends = args.matmul or [hpm_matmul.backend()]
     print(f"{'method':>8} {'matmul':>7} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8} "
           f"{'GFLOP/step':>11} {'GFLOP/s':>8} {'of matmul':>10} {'MLP bmm GFLOP/s':>16} {'of MLP bmm':>11}")
@@ -127,6 +135,17 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         print(f"{method:>8} {backend:>7} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
               f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%} "
               f"{ceiling / 1e9:>16.1f} {rate / ceiling:>10.0%}")
+
+
+def silu_seconds_per_element(members: int, rows: int, width: int) -> tuple[float, float]:
+    """Seconds per element of torch's SiLU and of its backward on one hidden layer's
+    pre-activations (unit normal, the scale a trained model sees)."""
+    generator = torch.Generator().manual_seed(0)
+    pre_activation = torch.randn(members, rows, width, generator=generator)
+    grad = torch.randn(members, rows, width, generator=generator)
+    forward = seconds_per_call(lambda: torch.nn.functional.silu(pre_activation), calls=500)
+    backward = seconds_per_call(lambda: torch.ops.aten.silu_backward(grad, pre_activation), calls=500)
+    return forward / pre_activation.numel(), backward / pre_activation.numel()
 
 
 def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, calls: int = 20, rounds: int = 5) -> float:
