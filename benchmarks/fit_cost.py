@@ -22,8 +22,8 @@ alone (forward, weight gradients, and input gradients but the first layer's; tor
 batch's rows per member, nothing else), their rate, and the step's rate as a fraction of it. That
 ceiling is the whole step's for vanilla, oracle, TMCL and CaDM; RIA's and HPM's relational
 passes run at other row counts.
-A line before the table times torch's SiLU and its backward per element at one hidden layer's
-shape, the largest cost of a step beside the matmuls.
+A line after the table times torch's SiLU and its backward per element at one hidden layer's
+shape (the step's rows), the largest cost of a step beside the matmuls.
 The MPC episodes a training run also collects are not in these figures
 (benchmarks/planner_throughput.py times the planner).
 """
@@ -90,29 +90,28 @@ def main() -> None:
     print(f"cpu: {cpu_model()}; float32 matmul 2048^2 on {args.threads} thread(s): "
           + ", ".join(f"{kernel} {rate / 1e9:.1f} GFLOP/s" for kernel, rate in references.items())
           + f"; the fraction is of the fastest ({reference / 1e9:.1f})")
-    members, rows = paper["model"]["ensemble_size"], paper["training"]["batch_size"]
+    backends = args.matmul or [hpm_matmul.backend()]
+    print(f"{'method':>8} {'matmul':>7} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8} "
+          f"{'GFLOP/step':>11} {'GFLOP/s':>8} {'of matmul':>10} {'MLP bmm GFLOP/s':>16} {'of MLP bmm':>11}")
+    for method in args.methods:
+        rows = time_method(args, paper, files, method, backends, reference)  # the same for every method
+    members = paper["model"]["ensemble_size"]
     forward, backward = silu_seconds_per_element(members, rows, args.hidden)
     silu_per_step = (forward + backward) * members * rows * args.hidden * args.layers
     print(f"SiLU at {members} x {rows} rows x {args.hidden}: forward {forward * 1e9:.2f} ns, backward "
           f"{backward * 1e9:.2f} ns per element; {silu_per_step * 1e3:.1f} ms per step of the model's "
           f"{args.layers} hidden layers")
-    backends = args.matmul or [hpm_matmul.backend()]
-    print(f"{'method':>8} {'matmul':>7} {'s/step':>8} {'steps/epoch':>12} {'s/epoch':>8} {'fit s':>8} "
-          f"{'GFLOP/step':>11} {'GFLOP/s':>8} {'of matmul':>10} {'MLP bmm GFLOP/s':>16} {'of MLP bmm':>11}")
-    for method in args.methods:
-        time_method(args, paper, files, method, backends, reference)
 
 
-def time_method(args, paper, files, method: str, backends: list[str], reference: float) -> None:
+def time_method(args, paper, files, method: str, backends: list[str], reference: float) -> int:
     """Seconds per step with each matmul backend, their rounds interleaved (a drift of the
-    machine's speed hits every backend alike); a world per backend, trained alike."""
+    machine's speed hits every backend alike); a world per backend, trained alike. Returns the
+    step's rows per ensemble member."""
     config = pipeline.train_config(paper, args.env, method, 0,
                                    dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
     data = TransitionSet.from_episodes(files, config.history_length)
     sampler = loop.SegmentSampler(data, config, config.dynamics.ensemble_size)
-    steps_per_epoch = max(1, args.transitions // (sampler.trajectories_per_batch * sampler.per_trajectory
-                                                  * sampler.segment_length))
-    rows = sampler.trajectories_per_batch * sampler.per_trajectory * sampler.segment_length
+    steps_per_epoch = max(1, args.transitions // sampler.rows_per_member)
     fits, fastest, flops = {}, dict.fromkeys(backends, float("inf")), 0.0
     for backend in backends:
         hpm_matmul.set_backend(backend)
@@ -120,7 +119,7 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         optimizer = loop.make_optimizer(world, config)
         flops = fit_step_flops(world, optimizer, data, config, np.random.default_rng(0))  # and the warm-up epoch
         fits[backend] = (world, optimizer)
-    ceiling = mlp_matmul_rate([layer.weight for layer in world.dynamics.net.layers], rows)
+    ceiling = mlp_matmul_rate([layer.weight for layer in world.dynamics.net.layers], sampler.rows_per_member)
     for round_ in range(args.rounds):
         for backend, (world, optimizer) in fits.items():
             hpm_matmul.set_backend(backend)
@@ -135,6 +134,7 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         print(f"{method:>8} {backend:>7} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
               f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%} "
               f"{ceiling / 1e9:>16.1f} {rate / ceiling:>10.0%}")
+    return sampler.rows_per_member
 
 
 def silu_seconds_per_element(members: int, rows: int, width: int) -> tuple[float, float]:

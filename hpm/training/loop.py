@@ -79,8 +79,8 @@ class SegmentSampler:
         segments = max(1, min(config.batch_size, len(data)) // self.segment_length)
         self.trajectories_per_batch = max(1, segments // self.per_trajectory)
         self.ensemble_size = ensemble_size
-        self.steps_per_epoch = max(1, len(data) // (self.trajectories_per_batch * self.per_trajectory
-                                                    * self.segment_length))
+        self.rows_per_member = self.trajectories_per_batch * self.per_trajectory * self.segment_length
+        self.steps_per_epoch = max(1, len(data) // self.rows_per_member)
 
     def sample(self, rng: np.random.Generator) -> torch.Tensor:
         """Step indices (E, S, F) of one minibatch."""
