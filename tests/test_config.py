@@ -121,12 +121,13 @@ def test_the_schemas_enums_are_the_codes_names():
     from hpm.config import config_schema
     from hpm.device import DEVICE_CHOICES
     from hpm.models.networks import ACTIVATIONS
-    from hpm.settings import COMBINE_MODES
+    from hpm.settings import COMBINE_MODES, EVALUATION_SPLITS
 
     properties = config_schema()["properties"]
     assert properties["model"]["properties"]["activation"]["enum"] == list(ACTIVATIONS)
     assert properties["settings"]["properties"]["combine"]["enum"] == list(COMBINE_MODES)
     assert properties["device"]["enum"] == list(DEVICE_CHOICES)
+    assert properties["evaluation"]["properties"]["return_splits"]["items"]["enum"] == list(EVALUATION_SPLITS)
 
 
 def test_a_cem_jobs_spec_does_not_change_with_icems_options(config):
