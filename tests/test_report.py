@@ -225,6 +225,83 @@ def test_a_method_below_the_learning_floor_makes_the_claim_inconclusive():
     assert "learning not checked" in claims.loc["hpm_beats_ria_returns", "evidence"]
 
 
+def test_the_learning_floor_reads_the_iqm_not_the_mean():
+    """Four settings, one of them outlying: by the mean ria closes 40% of halfcheetah's gap, by the
+    IQM over settings 10%, so the claim is inconclusive; the other way round it is judged."""
+    settings = ("a", "b", "c", "d")
+    returns = learned_returns()
+    returns = returns[returns["env"] == "halfcheetah"]
+    returns = returns.assign(setting=returns["setting"].map({"a": "a", "b": "b"}))
+    extra = []
+    for method, values in {"random": (-50,), "true_dynamics": (950, 950, 950)}.items():
+        extra += returns_rows("halfcheetah", method, {seed: {"c": v, "d": v} for seed, v in enumerate(values)})
+    # ria: 50 in a, b, c and 1250 in d: mean 350 (40%), IQM over settings 50 (10%)
+    ria = {seed: dict(zip(settings, (50 + seed, 50 + seed, 50 + seed, 1250 + seed), strict=True)) for seed in range(3)}
+    hpm = {seed: dict(zip(settings, (400 + seed, 400 + seed, 400 + seed, 400 + seed), strict=True))
+           for seed in range(3)}
+    rows = pd.concat([returns[returns["method"].isin(["random", "true_dynamics"])], pd.DataFrame(extra),
+                      pd.DataFrame(returns_rows("halfcheetah", "ria", ria) + returns_rows("halfcheetah", "hpm", hpm))])
+    summary = tables.returns_table(rows).set_index(["env", "method"])
+    assert summary.loc[("halfcheetah", "ria"), "gap_closed"] == pytest.approx(0.1, abs=0.002)
+    assert summary.loc[("halfcheetah", "ria"), "mean"] == pytest.approx(351)
+    claim = verdicts_of(rows, three_seed_scores()).loc["hpm_beats_ria_returns"]
+    assert claim["verdict"] == "inconclusive" and "ria did not learn the task: closes 10%" in claim["evidence"]
+    # the outlier on the other side: ria's mean 50 lies under hpm's interval, its IQM clears the floor
+    ria = {seed: dict(zip(settings, (300 + seed, 300 + seed, 300 + seed, -1450 + seed), strict=True))
+           for seed in range(3)}
+    rows = pd.concat([rows[rows["method"] != "ria"], pd.DataFrame(returns_rows("halfcheetah", "ria", ria))])
+    assert verdicts_of(rows, three_seed_scores()).loc["hpm_beats_ria_returns", "verdict"] == "holds"
+
+
+def test_touching_intervals_are_inconclusive():
+    returns = learned_returns()
+    ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")
+    returns.loc[ria, "return"] = returns.loc[ria, "seed"].map({0: 300, 1: 280, 2: 290})  # top 300 = hpm's bottom
+    claim = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns"]
+    assert claim["verdict"] == "inconclusive" and "the 95% intervals overlap" in claim["evidence"]
+
+
+def test_a_seed_that_missed_a_setting_is_not_counted():
+    returns = learned_returns()
+    partial = returns_rows("halfcheetah", "ria", {3: {"a": 5000}})  # a fourth seed with one of the two settings
+    summary = tables.returns_table(pd.concat([returns, pd.DataFrame(partial)])).set_index(["env", "method"])
+    assert summary.loc[("halfcheetah", "ria"), "seeds"] == 3
+    assert summary.loc[("halfcheetah", "ria"), "mean"] == pytest.approx(201.67, abs=0.01)
+    assert summary.loc[("halfcheetah", "ria"), "settings"] == 2
+    two_complete = returns[~((returns["method"] == "ria") & (returns["seed"] == 2) & (returns["setting"] == "b"))]
+    claims = verdicts_of(two_complete, three_seed_scores())
+    assert "ria ran 2 seed(s), fewer than 3" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    missing_setting = returns[~((returns["method"] == "ria") & (returns["setting"] == "b"))]
+    summary = tables.returns_table(missing_setting).set_index(["env", "method"])
+    assert summary.loc[("halfcheetah", "ria"), "seeds"] == 0  # no seed has both settings: nothing to average
+    assert np.isnan(summary.loc[("halfcheetah", "ria"), "gap_closed"])
+
+
+def test_a_seed_scored_twice_counts_once_in_the_clustering_table():
+    scores = known_scores({"hpm": (0.9, 0.7), "ria": (0.5, 0.6), "cadm": (0.3, 0.3), "tmcl": (0.0, 0.1)})
+    table = tables.clustering_table(pd.concat([scores, scores])).set_index(["env", "method", "split"])
+    assert table.loc[("pendulum", "hpm", "heldout"), "seeds"] == 2
+    assert table.loc[("pendulum", "hpm", "heldout"), "ari"] == pytest.approx(0.8)
+    claims = verdicts_of(learned_returns(), pd.concat([scores, scores, scores]))
+    assert "ran 2 seed(s), fewer than 3" in claims.loc["hpm_clusters_best", "evidence"]
+
+
+def test_an_env_without_every_method_is_named_in_the_clustering_evidence():
+    scores = three_seed_scores()
+    halfcheetah = scores[scores["method"].isin(["hpm", "ria"])].assign(env="halfcheetah")
+    claim = verdicts_of(learned_returns(), pd.concat([scores, halfcheetah])).loc["hpm_clusters_best"]
+    assert claim["verdict"] == "holds"  # judged where all four ran
+    assert claim["evidence"].endswith("not run: halfcheetah (no tmcl, cadm)")
+
+
+def test_a_gap_that_does_not_open_is_named_as_such():
+    returns = learned_returns()
+    true_dynamics = (returns["env"] == "halfcheetah") & (returns["method"] == "true_dynamics")
+    returns.loc[true_dynamics, "return"] = -60  # below random actions' -50
+    evidence = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns", "evidence"]
+    assert "true_dynamics' returns are not above random actions'" in evidence
+
+
 def test_gap_closed_is_computed_from_the_iqm_with_an_interval_over_seeds():
     settings = ("a", "b", "c", "d")
     rows = returns_rows("pendulum", "random", {0: dict(zip(settings, (-1000, -1000, -1000, -5000), strict=True))})

@@ -32,19 +32,24 @@ def _interval(row: pd.Series, metric: str, digits: int = 3) -> str:
     return f"{value:.{digits}f}" + (f" [{low:.{digits}f}, {high:.{digits}f}]" if np.isfinite(low) else "")
 
 
-def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool) -> tuple[str, str]:
+MISSING_ENDS = "no returns of random actions and true_dynamics to place {method} between"
+NO_GAP = "true_dynamics' returns are not above random actions', so there is no gap to place {method} in"
+
+
+def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool,
+           no_gap: str = MISSING_ENDS) -> tuple[str, str]:
     """Whether `better` beats `other` in `metric`, with the reason: inconclusive where either ran
     fewer than MIN_SEEDS seeds, where (`learned`: for returns) either closed less than
-    LEARNING_FLOOR of the gap or the gap is unknown, or where the 95% intervals overlap; holds
-    where `better`'s interval lies above `other`'s, does not hold where it lies below."""
+    LEARNING_FLOOR of the gap or the gap is unknown (`no_gap` says why), or where the 95%
+    intervals overlap; holds where `better`'s interval lies above `other`'s, does not hold where
+    it lies below."""
     for row in (better, other):
         if row["seeds"] < MIN_SEEDS:
             return INCONCLUSIVE, f"{row.name[-1]} ran {row['seeds']} seed(s), fewer than {MIN_SEEDS}"
     if learned:
         for row in (better, other):
             if not np.isfinite(row["gap_closed"]):
-                return INCONCLUSIVE, (f"learning not checked: no returns of random actions and true_dynamics "
-                                      f"to place {row.name[-1]} between")
+                return INCONCLUSIVE, "learning not checked: " + no_gap.format(method=row.name[-1])
             if row["gap_closed"] < LEARNING_FLOOR:
                 return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {row['gap_closed']:.0%} of the "
                                       f"gap, under {LEARNING_FLOOR:.0%}")
@@ -77,7 +82,11 @@ def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]
         if (env, better) not in summary.index or (env, other) not in summary.index:
             missing.append(f"{env} {label}".strip())
             continue
-        verdict, reason = _judge(summary.loc[(env, better)], summary.loc[(env, other)], "mean", learned=True)
+        ends = np.array([summary.loc[(env, end), "iqm"] if (env, end) in summary.index else np.nan
+                         for end in tables.GAP_ENDS])
+        no_gap = NO_GAP if np.isfinite(ends).all() and ends[1] <= ends[0] else MISSING_ENDS
+        verdict, reason = _judge(summary.loc[(env, better)], summary.loc[(env, other)], "mean", learned=True,
+                                 no_gap=no_gap)
         verdicts.append(verdict)
         texts.append(f"{env}{' ' + label if label else ''}: {_returns_evidence(summary.loc[(env, better)])} vs "
                      f"{_returns_evidence(summary.loc[(env, other)])}: {verdict} ({reason})")
@@ -125,7 +134,10 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
                               for b, (verdict, reason) in zip(baselines, judged, strict=True)})
             texts.append(f"{env}: ARI hpm {_interval(hpm, 'ari')}, best baseline {best.name[1]} "
                          f"{_interval(best, 'ari')}; {', '.join(reasons)}")
-        add("hpm_clusters_best", _combined(verdicts), "; ".join(texts))
+        partial = [f"{env} (no {', '.join(m for m in paper.TABLE3_METHODS if (env, m) not in split.index)})"
+                   for env in envs if env not in complete]
+        add("hpm_clusters_best", _combined(verdicts),
+            "; ".join(texts) + (f"; not run: {', '.join(partial)}" if partial else ""))
 
     # 4. k > 1 above k = 1 (pendulum); hpm is k = 3
     k_methods = {int(k): name for k, name in ablations["top_k"].items()}

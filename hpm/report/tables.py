@@ -36,9 +36,10 @@ def clustering_table(scores: pd.DataFrame) -> pd.DataFrame:
     clustering stage wrote: SCORE_COLUMNS, or the paper's three of an older run)."""
     rows = []
     for (env, method, split), part in scores.groupby(["env", "method", "split"], sort=True):
-        row = {"env": env, "method": method, "split": split, "seeds": len(part)}
+        per_seed = part.groupby("seed").mean(numeric_only=True)  # a seed scored twice counts once
+        row = {"env": env, "method": method, "split": split, "seeds": len(per_seed)}
         for metric in (c for c in SCORE_COLUMNS if c in part):
-            stats = mean_and_ci(part[metric].to_numpy())
+            stats = mean_and_ci(per_seed[metric].to_numpy())
             row.update({metric: stats["mean"], f"{metric}_ci_low": stats["ci_low"],
                         f"{metric}_ci_high": stats["ci_high"]})
         rows.append(row)
@@ -63,9 +64,12 @@ def returns_by_setting(returns: pd.DataFrame) -> pd.DataFrame:
     return _over_seeds(per_seed, ["env", "method", "split", "setting"], "return")
 
 
-def _seed_by_setting(part: pd.DataFrame) -> pd.DataFrame:
-    """Seeds x settings: each seed's mean return per setting (over its episodes)."""
-    return part.groupby(["seed", "setting"])["return"].mean().unstack("setting")
+def _seed_by_setting(part: pd.DataFrame, settings: pd.Index) -> pd.DataFrame:
+    """Seeds x settings: each seed's mean return per setting (over its episodes), for the seeds
+    with a return in every one of `settings` (the split's): a seed that missed a setting would
+    put a different set of settings into its mean and the IQM, so it is not counted."""
+    per_seed = part.groupby(["seed", "setting"])["return"].mean().unstack("setting").reindex(columns=settings)
+    return per_seed[per_seed.notna().all(axis=1)]
 
 
 def _gap_statistic(lower: float, upper: float):
@@ -80,18 +84,20 @@ def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
     interquartile mean across settings of the seed-mean per setting, and `gap_closed`: how much
     of the gap from random actions to true_dynamics (same planner) the method's IQM closes,
     with its 95% CI from resampling whole seeds (NaN without both references). A split appears
-    where a method other than random actions has returns in it."""
+    where a method other than random actions has returns in it; a seed counts where it has
+    returns in every setting of the split (`seeds`: those seeds; `settings`: the split's)."""
     rows = []
     splits = sorted(set(returns.loc[returns["method"] != catalog.RANDOM, "split"]), key=lambda s: (s != "test", s))
     for (env, split), part in returns[returns["split"].isin(splits)].groupby(["env", "split"], sort=True):
-        tables = {method: _seed_by_setting(runs) for method, runs in part.groupby("method", sort=True)}
+        settings = pd.Index(sorted(part["setting"].unique()), name="setting")
+        tables = {method: _seed_by_setting(runs, settings) for method, runs in part.groupby("method", sort=True)}
         ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
         gap = _gap_statistic(*ends) if np.all(np.isfinite(ends)) and ends[1] > ends[0] else None
         for method, per_seed in tables.items():
-            row = {"env": env, "method": method, "split": split, **mean_and_ci(np.nanmean(per_seed, axis=1))}
+            row = {"env": env, "method": method, "split": split, **mean_and_ci(per_seed.mean(axis=1).to_numpy())}
             row["seeds"] = row.pop("n")
             row.update(iqm=iqm(per_seed.mean(axis=0)), settings=per_seed.shape[1])
-            if gap is None:
+            if gap is None or per_seed.empty:
                 row.update(gap_closed=np.nan, gap_ci_low=np.nan, gap_ci_high=np.nan)
             else:
                 low, high = bootstrap_statistic_ci(per_seed.to_numpy(), gap)
