@@ -87,6 +87,13 @@ class CEMConfig:
                 raise ValueError(f"planner: bounds {self.bounds!r} is not one of {', '.join(ICEM_BOUNDS)}")
             if self.execute not in ICEM_EXECUTE:
                 raise ValueError(f"planner: execute {self.execute!r} is not one of {', '.join(ICEM_EXECUTE)}")
+            if not 0 <= self.keep_elites <= 1:
+                raise ValueError(f"planner.keep_elites: {self.keep_elites} is not a fraction between 0 and 1")
+            if self.population_decay < 1:
+                raise ValueError(f"planner.population_decay: {self.population_decay} is under 1 (the population "
+                                 f"would grow)")
+            if self.noise_beta < 0:
+                raise ValueError(f"planner.noise_beta: {self.noise_beta} is negative")
         problem = elites_problem(self.elites, self.population)
         if problem:
             raise ValueError(f"planner.elites: {problem}")

@@ -96,9 +96,10 @@ def test_icem_clipping_reaches_an_optimum_on_the_bounds_that_the_variance_cap_ap
     clipped = icem.optimize(objective, torch.zeros(1, 4, 2), planner(**{**ICEM.__dict__, "bounds": "clip"}),
                             generators([0]))
     assert all(float(a.abs().max()) <= 1.0 for a in seen)  # no sample leaves the bounds either way
-    # clipped samples land on the bound; capped ones only approach it, as their spread shrinks with the distance
-    assert (clipped.best == 1.0).any() and (capped.best < 1.0).all()
-    assert float(clipped.best.mean()) > float(capped.best.mean())
+    # clipped samples land on the bound; capped ones approach it (the cap keeps 2 std inside it, so
+    # only a sample drawn at the noise's clip reaches it), as their spread shrinks with the distance
+    assert int((clipped.best == 1.0).sum()) > int((capped.best == 1.0).sum())
+    assert (capped.mean < 1.0).all() and float(clipped.best.mean()) > float(capped.best.mean())
 
 
 def test_planner_bounds_and_execute_values_that_are_not_known_are_refused():
@@ -119,6 +120,82 @@ def test_coloured_noise_has_unit_variance_and_correlates_in_time_with_beta():
     assert abs(lag_one(white)) < 0.05 < lag_one(pink) < lag_one(red)
     again = icem.coloured_noise(2.0, (4000,), 30, torch.Generator().manual_seed(0))
     torch.testing.assert_close(red, again, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("horizon", [30, 15, 2])
+@pytest.mark.parametrize("beta", [0.0, 1.0, 2.0])
+def test_coloured_noise_has_the_power_spectrum_its_exponent_sets_at_every_frequency(beta, horizon):
+    """The mean power of each Fourier coefficient of the noise, against 1/f^beta (f = 0 taking the
+    lowest frequency's power): the real terms (the mean, an even horizon's Nyquist term) too."""
+    noise = icem.coloured_noise(beta, (20000,), horizon, torch.Generator().manual_seed(1))
+    power = (torch.fft.rfft(noise).abs() ** 2).mean(dim=0)
+    frequencies = torch.fft.rfftfreq(horizon)
+    frequencies[0] = frequencies[1]
+    expected = frequencies ** -beta
+    torch.testing.assert_close(power / power[1:].sum(), expected / expected[1:].sum(), rtol=0.05, atol=0)
+    assert abs(float(noise.var()) - 1.0) < 0.03
+
+
+def test_white_coloured_noise_is_uncorrelated_in_time():
+    noise = icem.coloured_noise(0.0, (20000,), 12, torch.Generator().manual_seed(2))
+    covariance = noise.T @ noise / len(noise)
+    torch.testing.assert_close(covariance, torch.eye(12), atol=0.04, rtol=0)
+
+
+def test_icems_samples_are_coloured_along_the_horizon_not_across_actions():
+    config = planner(**{**ICEM.__dict__, "horizon": 30})
+    noise = icem._noise(config, 2, 3000, (30, 4), generators([0, 1]), torch.float32)  # (N, P, H, A)
+    assert noise.shape == (2, 3000, 30, 4)
+    along_time = float((noise[:, :, 1:] * noise[:, :, :-1]).mean())
+    across_actions = float((noise[..., 1:] * noise[..., :-1]).mean())
+    assert along_time > 0.5 and abs(across_actions) < 0.03
+
+
+def test_icem_executes_the_best_sequence_of_any_iteration():
+    """An objective that rates every later call 100 lower: the best sequence seen is the first
+    iteration's best sample, though the last iteration's elites are better by the quadratic."""
+    targets = torch.full((1, 4, 2), 0.5)
+    calls = []
+
+    def objective(actions):
+        calls.append(actions)
+        return quadratic(targets)(actions) - 100 * (len(calls) - 1)
+    result = icem.optimize(objective, torch.zeros(1, 4, 2), ICEM, generators([0]))
+    first = calls[0][0, quadratic(targets)(calls[0]).argmax()]
+    torch.testing.assert_close(result.best[0], first, rtol=0, atol=0)
+    assert float(quadratic(targets)(result.elites[:, :1])) > float(quadratic(targets)(first[None, None]))
+
+
+def test_icem_mpc_hands_the_next_step_its_elites_shifted(monkeypatch):
+    settings = [{"mass": 1.0, "length": 1.0}]
+    calls = []
+    optimize_icem = icem.optimize
+
+    def recorded(objective, mean, config, generators, previous_elites=None, **bounds):
+        result = optimize_icem(objective, mean, config, generators, previous_elites, **bounds)
+        calls.append((previous_elites, result.elites))
+        return result
+    monkeypatch.setattr(icem, "optimize", recorded)
+    mpc = MPC(true_objective_factory("pendulum", settings),
+              planner(kind="icem", horizon=10, population=30, elites=6, iterations=2), 1)
+    mpc.reset([0])
+    env = envs.make("pendulum", settings[0], seed=0)
+    obs = torch.as_tensor(env.reset(seed=0)[0], dtype=torch.float32)[None]
+    for _ in range(2):
+        mpc.act(obs, torch.zeros(1, 10, 4), torch.zeros(1, 2))
+    assert calls[0][0] is None  # an episode's first step carries nothing
+    handed, elites = calls[1][0], calls[0][1]
+    torch.testing.assert_close(handed[:, :, :-1], elites[:, :, 1:], rtol=0, atol=0)
+    assert (handed[:, :, -1] == 0).all()
+
+
+def test_icem_options_out_of_range_are_refused():
+    with pytest.raises(ValueError, match="planner.keep_elites: 1.5 is not a fraction"):
+        planner(**{**ICEM.__dict__, "keep_elites": 1.5})
+    with pytest.raises(ValueError, match="planner.population_decay: 0.8 is under 1"):
+        planner(**{**ICEM.__dict__, "population_decay": 0.8})
+    with pytest.raises(ValueError, match="planner.noise_beta: -1.0 is negative"):
+        planner(**{**ICEM.__dict__, "noise_beta": -1.0})
 
 
 def test_batched_icem_equals_separate_calls():

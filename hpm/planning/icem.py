@@ -33,21 +33,23 @@ def coloured_noise(beta: float, shape: tuple[int, ...], horizon: int, generator:
     """Standard-normal noise (*shape, horizon) whose power spectrum along the last axis is
     1/f^beta (Timmer and Koenig, 1995): random Fourier coefficients scaled by f^(-beta/2) (the
     lowest frequency 1/horizon standing in for f = 0), transformed back and scaled to unit
-    variance. Drawn from `generator` alone."""
+    variance. Every frequency's coefficient has the expected power its scale sets, the real ones
+    (the mean and, for an even horizon, the Nyquist term) included, as the `colorednoise` package
+    the iCEM paper used draws them; beta = 0 is white noise. Drawn from `generator` alone."""
     frequencies = torch.fft.rfftfreq(horizon)
     frequencies[0] = frequencies[1] if horizon > 1 else 1.0
     scale = frequencies ** (-beta / 2)
     real = torch.randn(shape + (len(frequencies),), generator=generator) * scale
     imaginary = torch.randn(shape + (len(frequencies),), generator=generator) * scale
-    imaginary[..., 0] = 0  # the mean and (for an even horizon) the Nyquist term are real
-    if horizon % 2 == 0:
-        imaginary[..., -1] = 0
-    # the variance of each output sample, (s_0^2 + 4 sum of the inner s_f^2 + s_nyquist^2) / horizon^2:
+    # the mean and (for an even horizon) the Nyquist term are real: their one part carries the
+    # power of a complex coefficient's two
+    real_terms = [0, len(frequencies) - 1] if horizon % 2 == 0 and horizon > 1 else [0]
+    imaginary[..., real_terms] = 0
+    real[..., real_terms] *= math.sqrt(2)
+    # the variance of each output sample, (2 s_0^2 + 4 sum of the inner s_f^2 + 2 s_nyquist^2) / horizon^2:
     # an inner coefficient appears twice (with its conjugate) and has a real and an imaginary part
     weights = 4 * scale**2
-    weights[0] = scale[0] ** 2
-    if horizon % 2 == 0:
-        weights[-1] = scale[-1] ** 2
+    weights[real_terms] = 2 * scale[real_terms] ** 2
     noise = torch.fft.irfft(torch.complex(real, imaginary), n=horizon)
     return noise / torch.sqrt(weights.sum() / horizon**2)
 
