@@ -1,6 +1,7 @@
 """The generated blocks of README.md and docs/results.md (hpm.report.readme): current, refreshed by
 the splice, and loud about a source that is missing."""
 
+import re
 import subprocess
 import sys
 
@@ -17,6 +18,23 @@ def test_readme_blocks_equal_their_generated_sources(repo, page):
     assert readme.START.search(text), f"{page} has no generated blocks"
     _, changed = readme.splice(text, repo)
     assert changed == [], f"{page} is behind {changed}: run python -m hpm.report.readme"
+
+
+def test_every_figure_the_readmes_results_quote_is_in_a_generated_table(repo):
+    """The README's results at a glance quote returns, intervals and scores in prose beside the
+    spliced tables: each interval must stand as quoted, and each other decimal figure as a figure,
+    in the summary tables a run's report wrote (copied under docs/)."""
+    section = (repo / "README.md").read_text().split("## Results at a glance")[1].split("\n## ")[0]
+    prose = readme.BLOCK.sub("", section)
+    summaries = [path.read_text() for name in ("returns", "clustering", "table3", "claims")
+                 for path in (repo / "docs").glob(f"*/**/{name}.md")]
+    interval = r"-?\d+\.\d+ \[-?\d+\.\d+, -?\d+\.\d+\]"
+    quoted = set(re.findall(interval, prose))
+    assert quoted, "the results at a glance quote no intervals"
+    assert sorted(q for q in quoted if not any(q in table for table in summaries)) == []
+    figures = set(re.findall(r"-?\d+\.\d+", re.sub(interval, "", prose)))
+    table_figures = set(re.findall(r"-?\d+\.\d+", "".join(summaries)))
+    assert sorted(figures - table_figures) == []
 
 
 def _project(tmp_path, source_text):
