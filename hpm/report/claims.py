@@ -82,9 +82,8 @@ def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]
         if (env, better) not in summary.index or (env, other) not in summary.index:
             missing.append(f"{env} {label}".strip())
             continue
-        ends = np.array([summary.loc[(env, end), "iqm"] if (env, end) in summary.index else np.nan
-                         for end in tables.GAP_ENDS])
-        no_gap = NO_GAP if np.isfinite(ends).all() and ends[1] <= ends[0] else MISSING_ENDS
+        ends = [summary.loc[(env, end), "iqm"] if (env, end) in summary.index else np.nan for end in tables.GAP_ENDS]
+        no_gap = NO_GAP if np.isfinite(ends).all() and not tables.gap_opens(*ends) else MISSING_ENDS
         verdict, reason = _judge(summary.loc[(env, better)], summary.loc[(env, other)], "mean", learned=True,
                                  no_gap=no_gap)
         verdicts.append(verdict)

@@ -72,6 +72,12 @@ def _seed_by_setting(part: pd.DataFrame, settings: pd.Index) -> pd.DataFrame:
     return per_seed[per_seed.notna().all(axis=1)]
 
 
+def gap_opens(lower: float, upper: float) -> bool:
+    """Whether random actions' and true_dynamics' IQMs (`lower`, `upper`) span a gap a method can
+    be placed in: both known, and the second above the first."""
+    return bool(np.isfinite([lower, upper]).all() and upper > lower)
+
+
 def _gap_statistic(lower: float, upper: float):
     """The gap closed by a (seeds x settings) table: (IQM over settings of the mean over seeds
     - lower) / (upper - lower), where lower and upper are random actions' and true_dynamics' IQMs."""
@@ -92,7 +98,7 @@ def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
         settings = pd.Index(sorted(part["setting"].unique()), name="setting")
         tables = {method: _seed_by_setting(runs, settings) for method, runs in part.groupby("method", sort=True)}
         ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
-        gap = _gap_statistic(*ends) if np.all(np.isfinite(ends)) and ends[1] > ends[0] else None
+        gap = _gap_statistic(*ends) if gap_opens(*ends) else None
         for method, per_seed in tables.items():
             row = {"env": env, "method": method, "split": split, **mean_and_ci(per_seed.mean(axis=1).to_numpy())}
             row["seeds"] = row.pop("n")
