@@ -198,6 +198,20 @@ def test_icem_options_out_of_range_are_refused():
         planner(**{**ICEM.__dict__, "noise_beta": -1.0})
 
 
+def test_icem_option_ranges_are_the_config_schemas():
+    """CEMConfig states iCEM's ranges for whoever builds one directly (the benchmarks); the schema
+    states them for a config: a value at each of the schema's bounds is accepted, one past it refused."""
+    from hpm.config import config_schema
+
+    options = config_schema()["properties"]["planner"]["properties"]
+    for name in ("keep_elites", "population_decay", "noise_beta"):
+        for key, step in (("minimum", -0.01), ("maximum", 0.01)):
+            if key in options[name]:
+                planner(**{**ICEM.__dict__, name: options[name][key]})
+                with pytest.raises(ValueError, match=f"planner.{name}: "):
+                    planner(**{**ICEM.__dict__, name: options[name][key] + step})
+
+
 def test_batched_icem_equals_separate_calls():
     targets = torch.randn(3, 4, 2, generator=torch.Generator().manual_seed(3)).clamp(-0.9, 0.9)
     seeds = [10, 11, 12]
