@@ -10,7 +10,8 @@ the MPC episodes visit.
 Per iteration (before the model is refitted on that iteration's episodes, i.e. on states it has
 not been trained on) it prints:
   return      mean return of the iteration's MPC episodes (the training return of log.csv)
-  err1/err10  the model's 1- and 10-step open-loop error (MSE in units of the observation's std)
+  err1/err10  the model's 1- and 10-step open-loop error (MSE in units of the held-out random-action
+              observations' std, as the prediction stage's)
               on those MPC episodes, and beside them on held-out random-action episodes
   planned     the return over the planner's horizon H that the model promised for the plan it
               chose at each step (mean prediction), averaged over the steps with H steps left
@@ -44,7 +45,7 @@ import torch
 from hpm import envs, pipeline
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.transitions import TransitionSet
-from hpm.evaluation.prediction import prediction_errors
+from hpm.evaluation.prediction import observation_scale, prediction_errors
 from hpm.interaction import collect_random_episodes, make_envs, run_episodes
 from hpm.planning.mpc import MPC, ModelObjectiveFactory, true_objective_factory
 from hpm.planning.rollouts import ModelRollout
@@ -107,8 +108,8 @@ def replayed_exploitation(policy: RecordingPolicy, episodes, horizon: int, histo
     return {f"ref_{k}": v for k, v in exploitation(policy, episodes, horizon).items()}
 
 
-def state_errors(world, files, history_length: int) -> tuple[float, float]:
-    rows = pd.DataFrame(prediction_errors(world, files, [1, 10], history_length))
+def state_errors(world, files, history_length: int, scale) -> tuple[float, float]:
+    rows = pd.DataFrame(prediction_errors(world, files, [1, 10], history_length, scale))
     by_horizon = rows.groupby("horizon")["mse_normalized"].mean()
     return float(by_horizon[1]), float(by_horizon[10])
 
@@ -163,6 +164,7 @@ def main() -> None:
     initial = [collect_random_episodes(args.env, "train", s, args.random_episodes, args.episode_length, 0)
                for s in settings]
     heldout = [collect_random_episodes(args.env, "heldout", s, 1, args.episode_length, 0) for s in settings]
+    scale = observation_scale(heldout)  # one scale for every iteration, as the prediction stage's
     print(f"{args.env} {args.method} seed {args.seed}: {args.random_episodes} random episode(s) per training setting, "
           f"{args.iterations} iterations x {args.episodes_per_iteration} MPC episodes of {args.episode_length} steps, "
           f"{args.epochs} epochs per iteration; model {args.layers} x {args.hidden}; "
@@ -202,11 +204,11 @@ def main() -> None:
                                      world, rollout)
             new = run_episodes(make_envs(args.env, chosen, args.episode_length), policy, seeds, config.history_length)
             row["return"] = float(np.mean([e.rewards.sum() for e in new]))
-            row["err1"], row["err10"] = state_errors(world, new, config.history_length)
-            row["rand1"], row["rand10"] = state_errors(world, heldout, config.history_length)
+            row["err1"], row["err10"] = state_errors(world, new, config.history_length, scale)
+            row["rand1"], row["rand10"] = state_errors(world, heldout, config.history_length, scale)
             row.update(exploitation(policy, new, args.horizon))
             if args.reference_data:  # in the data since iteration 0: how well the model has learnt them
-                row["ref1"], row["ref10"] = state_errors(world, reference, config.history_length)
+                row["ref1"], row["ref10"] = state_errors(world, reference, config.history_length, scale)
                 replay = RecordingPolicy(MPC(ModelObjectiveFactory(world, args.env, args.particles), planner,
                                              act_dim), world, rollout)
                 row.update(replayed_exploitation(replay, reference, args.horizon, config.history_length,

@@ -13,6 +13,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+# A method's name (a method_table key) is a path part and a Snakemake wildcard: these characters only.
+METHOD_NAME_PATTERN = r"[A-Za-z0-9_-]+"
+
 # The scale factors a setting of each env must give, in the order the env applies them.
 ENV_PARAMETERS: dict[str, tuple[str, ...]] = {
     "pendulum": ("mass", "length"),

@@ -8,6 +8,7 @@ words the first violation as ``config key 'settings.factors.test': [] should be 
 from __future__ import annotations
 
 import functools
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -48,6 +49,10 @@ def config_schema(schema_path: str | Path = DEFAULT_SCHEMA) -> dict[str, Any]:
                        for env in catalog.ENV_NAMES},
     })
     defs["env_name"] = {"enum": list(catalog.ENV_NAMES)}
+    # a method's name is a path part and a wildcard (hpm.catalog)
+    method_name = {"type": "string", "pattern": f"^{catalog.METHOD_NAME_PATTERN}$"}
+    schema["properties"]["methods"]["items"] = method_name
+    schema["properties"]["method_table"]["propertyNames"] = method_name
     defs["per_env_positive_int"] = {
         "type": "object", "additionalProperties": False, "required": list(catalog.ENV_NAMES),
         "properties": {env: {"$ref": "#/$defs/positive_int"} for env in catalog.ENV_NAMES},
@@ -91,14 +96,22 @@ def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
     raise ValueError(f"method kind {kind!r} option '{_key(error.absolute_path)}': {error.message}")
 
 
+# JSON Schema's "integer" takes 2.0, which the jobs' integer options (argparse, range, torch
+# shapes) then refuse mid-run: here an integer is an int (bool excluded, as JSON has it apart).
+_Validator = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda checker, instance: isinstance(instance, int) and not isinstance(instance, bool)))
+
+
 @functools.cache
 def _method_entry_validator() -> jsonschema.Draft202012Validator:
     defs = config_schema()["$defs"]
-    return jsonschema.Draft202012Validator({"$defs": defs, "$ref": "#/$defs/method_entry"})
+    return _Validator({"$defs": defs, "$ref": "#/$defs/method_entry"})
 
 
 def validate_config(config: Mapping[str, Any], schema_path: str | Path = DEFAULT_SCHEMA) -> None:
-    validator = jsonschema.Draft202012Validator(config_schema(schema_path))
+    validator = _Validator(config_schema(schema_path))
     errors = sorted(validator.iter_errors(dict(config)), key=lambda e: (list(e.absolute_path), e.message))
     if errors:
         error = jsonschema.exceptions.best_match(errors)
@@ -116,7 +129,19 @@ def _describe(error: jsonschema.ValidationError) -> str:
         allowed = catalog.KINDS[kind].options
         return (f"config key '{_key(path + [option])}': kind {kind!r} has no option {option!r} "
                 f"(its options: {', '.join(allowed) or 'none'})")
-    return f"config key '{_key(path)}': {error.message}"
+    hint = ""
+    if error.validator == "type" and isinstance(error.instance, str) and _looks_numeric(error.instance):
+        # YAML 1.1 reads 1e-3 (no dot in the mantissa) as text
+        hint = f" (YAML reads {error.instance} as text: write it with a dot, e.g. 1.0e-3)"
+    return f"config key '{_key(path)}': {error.message}{hint}"
+
+
+def _looks_numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _check_relations(config: Mapping[str, Any]) -> None:
@@ -148,6 +173,79 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         problem = specs.particles_problem(resolved["particles"], model["ensemble_size"])
         if problem:
             raise ConfigError(f"invalid config: config key '{prefix['particles']}.particles': {problem}")
+    _check_runs(config)
+    _check_settings(config)
+
+
+def _check_runs(config: Mapping[str, Any]) -> None:
+    """Keys that must fit the runs the config asks for: the episodes, the fit's segments, T-MCL's
+    warm-up; and at least one run that learns a model (the report needs one)."""
+    from hpm import pipeline  # it imports this module
+
+    runs = list(pipeline.runs(config))
+    learned = {env for env, method, _ in runs if pipeline.learns_model(config, method)}
+    if not learned:
+        raise ConfigError(f"invalid config: config key 'methods': no run learns a model in envs {config['envs']} "
+                          f"(methods {config['methods']}, each limited by its method_table entry's envs): "
+                          f"the evaluation and the report need one")
+    embedded = {env for env, method, _ in runs if pipeline.has_embedding(config, method)}
+    history, training = config["model"]["history_length"], config["training"]
+    for env in config["envs"]:
+        length = config["episode_length"][env]
+        if env in embedded and history >= length:
+            raise ConfigError(f"invalid config: config key 'model.history_length': {history} is not shorter than "
+                              f"episode_length.{env} {length} (z is embedded at steps with a full history)")
+        if env in learned:
+            for i, horizon in enumerate(config["evaluation"]["prediction_horizons"]):
+                if horizon > length:
+                    raise ConfigError(f"invalid config: config key 'evaluation.prediction_horizons.{i}': {horizon} "
+                                      f"exceeds episode_length.{env} {length} (no start has {horizon} steps "
+                                      f"left in its episode)")
+            if training["segment_length"] > length:
+                raise ConfigError(f"invalid config: config key 'training.segment_length': "
+                                  f"{training['segment_length']} exceeds episode_length.{env} {length}")
+    rows = training["segments_per_trajectory"] * training["segment_length"]
+    if rows > training["batch_size"]:
+        raise ConfigError(f"invalid config: config key 'training.segments_per_trajectory': "
+                          f"{training['segments_per_trajectory']} segments of segment_length "
+                          f"{training['segment_length']} are {rows} steps of one trajectory, more than batch_size "
+                          f"{training['batch_size']}")
+    for method in config["methods"]:
+        entry = config["method_table"][method]
+        if entry["kind"] != "tmcl" or not any(m == method for _, m, _ in runs):
+            continue
+        warmup = entry.get("warmup_iterations", catalog.method_kind("tmcl").options["warmup_iterations"])
+        if warmup >= training["iterations"]:
+            where = "" if "warmup_iterations" in entry else " (the default)"
+            raise ConfigError(f"invalid config: config key 'method_table.{method}.warmup_iterations': {warmup}{where} "
+                              f"is not below training.iterations {training['iterations']}: no fit would train "
+                              f"winner-takes-all, T-MCL's assignment of segments to heads")
+
+
+def _check_settings(config: Mapping[str, Any]) -> None:
+    """Each factor list's settings: ids that name one setting each and fit the file names, and
+    test settings that are unseen (none a training setting)."""
+    from hpm.settings import SETTING_ID_PATTERN, setting_id, settings_of
+
+    for env in config["envs"]:
+        ids = {}
+        for split in ("train", "test"):
+            key = f"settings.factors.{split}"
+            ids[split] = {}
+            for setting in settings_of(config, catalog.env_parameters(env), split):
+                name = setting_id(setting)
+                if not re.fullmatch(SETTING_ID_PATTERN, name):
+                    raise ConfigError(f"invalid config: config key '{key}': the setting {setting} of {env} gets the "
+                                      f"id {name!r}, which a data file's name cannot hold (factors of 0.0001 "
+                                      f"or more give plain decimals)")
+                if name in ids[split]:
+                    raise ConfigError(f"invalid config: config key '{key}': the settings {ids[split][name]} and "
+                                      f"{setting} of {env} both get the id {name!r} (ids keep 6 significant digits)")
+                ids[split][name] = setting
+        seen = [name for name in ids["test"] if name in ids["train"]]
+        if seen:
+            raise ConfigError(f"invalid config: config key 'settings.factors.test': {env}'s test setting(s) "
+                              f"{', '.join(seen)} are also training settings; the test split is the unseen settings")
 
 
 def planner_of(config: Mapping[str, Any], env: str | None) -> dict[str, Any]:

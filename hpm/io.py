@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -56,10 +57,12 @@ def load_torch(path: str | os.PathLike):
 def _remove_stale_temporaries(path: Path) -> None:
     """A writer killed mid-write (SIGKILL: no cleanup runs) leaves its hidden temporary file;
     the next complete write of the same artifact removes it. One job writes each artifact, so
-    any other temporary of this path is such a leftover."""
-    prefix, suffix = f".{path.stem}.", f".tmp{path.suffix}"
+    any other temporary of this path is such a leftover. The match is exact (mkstemp's eight
+    random characters): a prefix match would take `mass1.25.npz`'s temporary, which another job
+    may be writing, for a leftover of `mass1.npz`."""
+    temporary = re.compile(rf"\.{re.escape(path.stem)}\.[a-z0-9_]{{8}}\.tmp{re.escape(path.suffix)}")
     for sibling in path.parent.iterdir():
-        if sibling.name.startswith(prefix) and sibling.name.endswith(suffix):
+        if temporary.fullmatch(sibling.name):
             sibling.unlink(missing_ok=True)
 
 

@@ -97,6 +97,23 @@ def set_key(config, dotted, value):
         ("threads.train", 0, "threads.train", "less than the minimum"),
         ("evaluation.return_splits", [], "evaluation.return_splits", "should be non-empty"),
         ("device", "tpu", "device", "'tpu' is not one of"),
+        # a whole-number float passes JSON Schema's integer, then fails in a job (argparse, range, shapes)
+        ("training.epochs", 2.0, "training.epochs", "2.0 is not of type 'integer'"),
+        ("seeds", [0.0], "seeds.0", "0.0 is not of type 'integer'"),
+        ("episode_length.pendulum", 20.0, "episode_length.pendulum", "20.0 is not of type 'integer'"),
+        ("training.learning_rate", "1e-3", "training.learning_rate", "YAML reads 1e-3 as text"),
+        ("methods", ["vanilla", "hpm_beta0.3"], "methods.1", "'hpm_beta0.3' does not match"),  # a wildcard's name
+        ("model.history_length", 200, "model.history_length", "not shorter than episode_length.pendulum 200"),
+        ("evaluation.prediction_horizons", [1, 300], "evaluation.prediction_horizons.1",
+         "300 exceeds episode_length.pendulum 200"),
+        ("training.segment_length", 300, "training.segment_length", "300 exceeds episode_length.pendulum 200"),
+        ("training.segments_per_trajectory", 100, "training.segments_per_trajectory", "more than batch_size 256"),
+        ("method_table.tmcl.warmup_iterations", 50, "method_table.tmcl.warmup_iterations",
+         "50 is not below training.iterations"),
+        ("settings.factors.test", [0.5, 1.0], "settings.factors.test", "mass1_length1 are also training settings"),
+        ("settings.factors.test", [0.5, 0.5000001], "settings.factors.test", "both get the id 'mass0.5_length0.5'"),
+        ("settings.factors.test", [0.00001], "settings.factors.test", "a data file's name cannot hold"),
+        ("methods", ["true_dynamics"], "methods", "no run learns a model"),
     ],
 )
 def test_bad_config_names_the_key(config, key, value, named, fragment):
@@ -106,6 +123,15 @@ def test_bad_config_names_the_key(config, key, value, named, fragment):
         validate_config(bad)
     assert f"config key '{named}'" in str(error.value)
     assert fragment in str(error.value)
+
+
+def test_tmcls_default_warm_up_is_named_where_it_would_cover_every_fit(config):
+    short = copy.deepcopy(config)
+    short["training"]["iterations"] = 3
+    with pytest.raises(ConfigError, match=r"'method_table.tmcl.warmup_iterations': 3 \(the default\) is not below"):
+        validate_config(short)
+    short["methods"].remove("tmcl")  # a T-MCL entry that does not run is not checked
+    validate_config(short)
 
 
 def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):

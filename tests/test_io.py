@@ -2,6 +2,7 @@
 
 import os
 import stat
+import tempfile
 
 import pytest
 
@@ -33,10 +34,21 @@ def test_results_get_the_users_umask_not_mkstemps_0600(tmp_path, umask, mode):
 
 
 def test_a_complete_write_removes_what_a_killed_writer_left(tmp_path):
-    left = tmp_path / ".last.abc123.tmp.pt"  # a writer of last.pt killed before its rename
-    left.write_bytes(b"half")
+    fd, left = tempfile.mkstemp(dir=tmp_path, prefix=".last.", suffix=".tmp.pt")  # a writer of last.pt killed
+    os.close(fd)                                                                    # before its rename
     other = tmp_path / ".model.xyz.tmp.pt"  # another artifact's: not this write's to remove
     other.write_bytes(b"half")
     with atomic_path(tmp_path / "last.pt") as tmp:
         tmp.write_bytes(b"whole")
     assert sorted(p.name for p in tmp_path.iterdir()) == [".model.xyz.tmp.pt", "last.pt"]
+
+
+def test_a_complete_write_leaves_another_jobs_temporary_of_a_longer_name(tmp_path):
+    """mass1.npz and mass1.25.npz are two settings' data, written by two jobs at once: finishing
+    the first must not take the second's temporary for a leftover of its own."""
+    with atomic_path(tmp_path / "mass1.25.npz") as longer:
+        longer.write_bytes(b"being written")
+        with atomic_path(tmp_path / "mass1.npz") as shorter:
+            shorter.write_bytes(b"done")
+        assert longer.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mass1.25.npz", "mass1.npz"]

@@ -3,12 +3,19 @@
 From every start t of every held-out episode, the model rolls forward h steps on the
 recorded actions (ensemble mean of the members' mean predictions; z from the history at t,
 fixed over the rollout) and is compared with the recorded s_{t+h}.
+
+`mse_normalized` divides each observation dimension's error by one scale per env: the std of
+the held-out episodes of the training settings (random actions, the same files for every method
+and seed). A model's own normaliser would not do: it is fitted on that run's data, MPC episodes
+included, so it differs by method and seed (by a factor of 1.6 in pendulum's first dimension
+over the table3 runs) and would rank methods by the data they collected.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 import pandas as pd
 import torch
 
@@ -17,10 +24,21 @@ from hpm.data.transitions import TransitionSet
 from hpm.settings import setting_id
 
 
+def observation_scale(files: Sequence[Episodes]) -> torch.Tensor:
+    """Per-dimension std of the observations of `files`, the scale of mse_normalized; a
+    constant dimension gets 1, as the model's normaliser gives it (hpm.models.dynamics)."""
+    if not files:
+        raise ValueError("the scale of the prediction error needs held-out episodes; none were given")
+    std = torch.as_tensor(np.concatenate([f.observations for f in files]), dtype=torch.float32).std(0)
+    return torch.where(std < 1e-6, torch.ones_like(std), std)
+
+
 @torch.no_grad()
-def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int], history_length: int) -> list[dict]:
+def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int], history_length: int,
+                      scale: torch.Tensor) -> list[dict]:
+    """Rows per file (setting) and horizon; `scale` (observation_scale) divides the errors of
+    mse_normalized."""
     rows = []
-    scale = world.dynamics.obs_normalizer.std
     members = world.dynamics.ensemble_size
 
     def expand(x):  # the same inputs to every ensemble member
@@ -50,9 +68,14 @@ def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int],
 
 def evaluate_prediction(env_name: str, method: str, seed: int, world, splits: dict[str, Sequence[Episodes]],
                         horizons: Sequence[int], history_length: int) -> pd.DataFrame:
-    """One row per (split, setting, horizon)."""
+    """One row per (split, setting, horizon); both splits' errors in the scale of the training
+    settings' held-out episodes (split `heldout`)."""
+    if "heldout" not in splits:
+        raise ValueError(f"prediction errors need the training settings' held-out episodes (split 'heldout') "
+                         f"for their scale; got splits {sorted(splits)}")
+    scale = observation_scale(splits["heldout"])
     rows = []
     for split, files in splits.items():
-        for row in prediction_errors(world, files, horizons, history_length):
+        for row in prediction_errors(world, files, horizons, history_length, scale):
             rows.append({"env": env_name, "method": method, "seed": seed, "split": split, **row})
     return pd.DataFrame(rows)

@@ -31,7 +31,10 @@ def _benchmark_seconds(path: Path) -> float:
 def stage_times(results_dir: str | Path, env: str) -> pd.DataFrame:
     """Per stage: jobs, total and mean wall seconds, from Snakemake's benchmark files of an env."""
     rows, benchmarks_dir = [], Path(results_dir, artifacts.pattern(artifacts.BENCHMARKS))
-    for path in sorted(Path(results_dir).glob(artifacts.pattern(artifacts.benchmark("*", f"{env}/**/*")))):
+    # a job per run or setting (<stage>/<env>/...), or one for the env (random_returns/<env>.tsv)
+    paths = [path for key in (f"{env}/**/*", env)
+             for path in Path(results_dir).glob(artifacts.pattern(artifacts.benchmark("*", key)))]
+    for path in sorted(paths):
         stage = path.relative_to(benchmarks_dir).parts[0]
         rows.append({"stage": stage, "seconds": _benchmark_seconds(path)})
     if not rows:

@@ -12,11 +12,12 @@ RESAMPLES = 2000
 
 
 def bootstrap_ci(values, seed: int = 0) -> tuple[float, float]:
-    """95% percentile-bootstrap interval of the mean; (nan, nan) for fewer than two values,
-    the value itself when all values are equal. The same values and seed give the same interval."""
+    """95% percentile-bootstrap interval of the mean; (nan, nan) for fewer than two values or
+    where any value is not finite (a diverged rollout has no interval, and one over the other
+    values would not contain the mean), the value itself when all values are equal. The same
+    values and seed give the same interval."""
     values = np.asarray(values, dtype=float)
-    values = values[np.isfinite(values)]
-    if len(values) < 2:
+    if len(values) < 2 or not np.isfinite(values).all():
         return float("nan"), float("nan")
     if np.ptp(values) == 0:
         return float(values[0]), float(values[0])

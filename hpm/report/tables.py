@@ -123,9 +123,10 @@ def test_returns(summary: pd.DataFrame) -> pd.DataFrame:
 
 
 def prediction_table(prediction: pd.DataFrame) -> pd.DataFrame:
-    """Per (env, method, split, horizon): normalised MSE (mean over settings per seed), CI over seeds."""
+    """Per (env, method, split, horizon): normalised MSE (mean over settings per seed), CI over seeds.
+    A setting without a finite error leaves its seed's mean without one (not averaged over the rest)."""
     per_seed = prediction.groupby(["env", "method", "seed", "split", "horizon"],
-                                  as_index=False)["mse_normalized"].mean()
+                                  as_index=False)["mse_normalized"].mean(skipna=False)
     return _over_seeds(per_seed, ["env", "method", "split", "horizon"], "mse_normalized").rename(columns={"n": "seeds"})
 
 

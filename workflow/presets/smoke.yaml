@@ -23,7 +23,7 @@ methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_eucl
 method_table:
   oracle: {envs: [pendulum, halfcheetah]}
   cadm: {envs: [pendulum, halfcheetah]}
-  tmcl: {envs: [pendulum, halfcheetah]}
+  tmcl: {envs: [pendulum, halfcheetah], warmup_iterations: 1}  # winner-takes-all in the second fit
   ria: {envs: [pendulum, halfcheetah]}
 model:
   hidden: 32

@@ -5,7 +5,7 @@ import shlex
 import sys
 
 from hpm import artifacts
-from hpm.catalog import ENV_NAMES
+from hpm.catalog import ENV_NAMES, METHOD_NAME_PATTERN
 from hpm.config import validate_config
 from hpm.settings import SETTING_ID_PATTERN
 import hpm.pipeline as pipeline
@@ -22,7 +22,7 @@ wildcard_constraints:
     env="|".join(ENV_NAMES),
     split="|".join(pipeline.DATA_SPLITS),
     setting=SETTING_ID_PATTERN,
-    method="[A-Za-z0-9_-]+",
+    method=METHOD_NAME_PATTERN,
     seed=r"\d+",
 
 
