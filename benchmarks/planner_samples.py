@@ -14,7 +14,8 @@ planner.bounds, planner.execute). With
 true dynamics are not used; without, in each setting's true dynamics (rows = candidate
 sequences). Per (env, planner): the mean return over settings and seeds with a 95% bootstrap
 interval over seeds (hpm.report.stats), the rows per env step, and that as a fraction of the
-paper's CEM's (config.yaml's planner).
+paper's CEM's (config.yaml's planner); below each row, its per-seed returns, which runs over
+other seeds pool with.
 
 With --model and `--precision float32 bfloat16` every planner plans the same episodes (the same
 seeds) with the model's MLP in each number format (planner.precision; bfloat16 refused where
@@ -125,6 +126,8 @@ def main() -> None:
                 row_label = label if len(dtypes) == 1 else f"{label} {name}"
                 print(f"{env:>12} {row_label:>28} {rows:>10} {rows / reference_rows:>7.0%} {stats['mean']:>9.1f} "
                       f"[{stats['ci_low']:>8.1f}, {stats['ci_high']:>8.1f}] {seconds[name]:>6.0f}", flush=True)
+                # so that runs over other seeds can be pooled (hpm.report.stats.mean_and_ci of the lot)
+                print(f"{'':>12} {'per seed':>28} " + " ".join(f"{v:.2f}" for v in per_seed[name]), flush=True)
             if len(dtypes) > 1:  # paired: the same episodes in both formats
                 first, *others = dtypes
                 for name in others:

@@ -33,7 +33,7 @@ methods: [vanilla, oracle, true_dynamics, cadm, tmcl, ria, hpm, hpm_k1, hpm_k2, 
 # HPM recomputes its prototypes' similarity weights every 20 steps rather than every step: with
 # 204 trajectories they cost several times the step (docs/performance.md, "HPM's similarity refresh").
 method_table:
-  tmcl: {kind: tmcl, warmup_iterations: 1}  # winner-takes-all from iteration 1 (of 3); the default 3 would never
+  tmcl: {kind: tmcl, warmup_iterations: 1}  # winner-takes-all from fit 1 of 3 (the default warm-up, 3, covers all)
   hpm: {kind: hpm, similarity_refresh: 20}
   hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum], similarity_refresh: 20}
   hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum], similarity_refresh: 20}
