@@ -210,9 +210,10 @@ def _check_runs(config: Mapping[str, Any]) -> None:
                           f"{training['segments_per_trajectory']} segments of segment_length "
                           f"{training['segment_length']} are {rows} steps of one trajectory, more than batch_size "
                           f"{training['batch_size']}")
+    run_methods = {method for _, method, _ in runs}
     for method in config["methods"]:
         entry = config["method_table"][method]
-        if entry["kind"] != "tmcl" or not any(m == method for _, m, _ in runs):
+        if entry["kind"] != "tmcl" or method not in run_methods:
             continue
         warmup = entry.get("warmup_iterations", catalog.method_kind("tmcl").options["warmup_iterations"])
         if warmup >= training["iterations"]:
@@ -225,14 +226,15 @@ def _check_runs(config: Mapping[str, Any]) -> None:
 def _check_settings(config: Mapping[str, Any]) -> None:
     """Each factor list's settings: ids that name one setting each and fit the file names, and
     test settings that are unseen (none a training setting)."""
-    from hpm.settings import SETTING_ID_PATTERN, setting_id, settings_of
+    from hpm import pipeline  # it imports this module
+    from hpm.settings import SETTING_ID_PATTERN, setting_id
 
     for env in config["envs"]:
         ids = {}
         for split in ("train", "test"):
             key = f"settings.factors.{split}"
             ids[split] = {}
-            for setting in settings_of(config, catalog.env_parameters(env), split):
+            for setting in pipeline.env_settings(config, env, split):
                 name = setting_id(setting)
                 if not re.fullmatch(SETTING_ID_PATTERN, name):
                     raise ConfigError(f"invalid config: config key '{key}': the setting {setting} of {env} gets the "

@@ -21,16 +21,19 @@ import torch
 
 from hpm.data.episodes import Episodes
 from hpm.data.transitions import TransitionSet
+from hpm.models.dynamics import Normalizer
 from hpm.settings import setting_id
 
 
 def observation_scale(files: Sequence[Episodes]) -> torch.Tensor:
-    """Per-dimension std of the observations of `files`, the scale of mse_normalized; a
-    constant dimension gets 1, as the model's normaliser gives it (hpm.models.dynamics)."""
+    """Per-dimension std of the observations of `files`, the scale of mse_normalized, as the
+    model's normaliser computes one (a constant dimension gets 1)."""
     if not files:
         raise ValueError("the scale of the prediction error needs held-out episodes; none were given")
-    std = torch.as_tensor(np.concatenate([f.observations for f in files]), dtype=torch.float32).std(0)
-    return torch.where(std < 1e-6, torch.ones_like(std), std)
+    observations = torch.as_tensor(np.concatenate([f.observations for f in files]), dtype=torch.float32)
+    normalizer = Normalizer(observations.shape[1])
+    normalizer.fit(observations)
+    return normalizer.std
 
 
 @torch.no_grad()
