@@ -240,6 +240,24 @@ def test_the_figure4_rounds_slice_doubles_the_rounds_of_vanilla_hpm_and_oracle_o
         {k: v for k, v in full["training"].items() if k != "iterations"}
 
 
+def test_the_figure4_paper_model_slice_changes_only_the_model_size(repo):
+    from hpm import pipeline
+
+    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
+                         repo / "runs/figure4-paper-model/slice.yaml")
+    assert sorted(pipeline.runs(config)) == [("halfcheetah", "true_dynamics", 0), ("halfcheetah", "vanilla", 0),
+                                            ("halfcheetah", "vanilla", 1), ("halfcheetah", "vanilla", 2)]
+    paper = load_config(repo / "config.yaml")
+    assert (config["model"]["hidden"], config["model"]["layers"]) == (paper["model"]["hidden"],
+                                                                      paper["model"]["layers"]) == (200, 4)
+    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    narrowed = {"model", "envs", "seeds", "methods", "method_table"}
+    assert {k: v for k, v in config.items() if k not in narrowed} == \
+        {k: v for k, v in full.items() if k not in narrowed}
+    assert {k: v for k, v in config["model"].items() if k not in ("hidden", "layers")} == \
+        {k: v for k, v in full["model"].items() if k not in ("hidden", "layers")}
+
+
 def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on_pendulum_for_3_seeds(repo):
     from hpm import pipeline
 

@@ -10,8 +10,9 @@
 # that narrows envs, seeds or methods (lists replace; an entry's `seeds` narrows one method's),
 # e.g. the recorded ones, runs/figure4/slice.yaml (halfcheetah), runs/figure4-ant/slice.yaml
 # (ant), runs/figure4-pendulum/slice.yaml (pendulum), runs/figure4-pendulum-baselines/slice.yaml
-# (pendulum, every method, 5 fits) and runs/figure4-rounds/slice.yaml (halfcheetah with 23
-# rounds), each in its own directory:
+# (pendulum, every method, 5 fits), runs/figure4-rounds/slice.yaml (halfcheetah with 23
+# rounds) and runs/figure4-paper-model/slice.yaml (halfcheetah with the paper's 4 x 200 model),
+# each in its own directory:
 #   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml runs/figure4/slice.yaml
 envs: [pendulum, halfcheetah, ant]
 seeds: [0, 1, 2]
