@@ -245,12 +245,14 @@ def test_the_figure4_paper_model_slice_changes_only_the_model_size(repo):
 
     config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
                          repo / "runs/figure4-paper-model/slice.yaml")
-    assert sorted(pipeline.runs(config)) == [("halfcheetah", "true_dynamics", 0), ("halfcheetah", "vanilla", 0),
-                                            ("halfcheetah", "vanilla", 1), ("halfcheetah", "vanilla", 2)]
+    assert sorted(pipeline.runs(config)) == [("halfcheetah", "hpm", 0), ("halfcheetah", "true_dynamics", 0),
+                                            ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
+                                            ("halfcheetah", "vanilla", 2)]
     paper = load_config(repo / "config.yaml")
     assert (config["model"]["hidden"], config["model"]["layers"]) == (paper["model"]["hidden"],
                                                                       paper["model"]["layers"]) == (200, 4)
     full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    assert config["method_table"]["hpm"] == {**full["method_table"]["hpm"], "seeds": [0]}
     narrowed = {"model", "envs", "seeds", "methods", "method_table"}
     assert {k: v for k, v in config.items() if k not in narrowed} == \
         {k: v for k, v in full.items() if k not in narrowed}
