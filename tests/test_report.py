@@ -450,6 +450,34 @@ def test_logs_need_run_directory_paths(tmp_path):
         figures.read_logs([path])
 
 
+def test_returns_figure_draws_intervals_only_where_seeds_give_one(monkeypatch, tmp_path):
+    drawn = []
+    monkeypatch.setattr(figures, "save", lambda fig, stem: drawn.append(fig) or [])
+    summary = pd.DataFrame([
+        {"env": "halfcheetah", "method": "random", "mean": -50.0, "ci_low": np.nan, "ci_high": np.nan, "seeds": 1,
+         "gap_closed": 0.0},
+        {"env": "halfcheetah", "method": "vanilla", "mean": 100.0, "ci_low": 80.0, "ci_high": 130.0, "seeds": 3,
+         "gap_closed": 0.2},
+        {"env": "halfcheetah", "method": "hpm", "mean": 120.0, "ci_low": np.nan, "ci_high": np.nan, "seeds": 1,
+         "gap_closed": 0.25},
+        {"env": "halfcheetah", "method": "true_dynamics", "mean": 5000.0, "ci_low": np.nan, "ci_high": np.nan,
+         "seeds": 1, "gap_closed": 1.0},
+    ])
+    figures.returns_figure(summary, tmp_path / "returns")
+    (ax,) = drawn[0].axes
+    labels = {t.get_text().split("\n")[0]: t.get_text() for t in ax.get_xticklabels()}
+    assert labels["hpm"] == "hpm\n25%\n1 seed" and labels["vanilla"] == "vanilla\n20%"
+    # one error bar, vanilla's, from 80 to 130; hpm's bar has none
+    (bars,) = [c for c in ax.containers if type(c).__name__ == "ErrorbarContainer"]
+    (segments,) = [line.get_segments() for line in bars.lines[2]]
+    assert len(segments) == 1 and np.allclose(np.asarray(segments[0])[:, 1], [80.0, 130.0])
+    # true_dynamics, off scale with one seed, is written without an interval
+    (text,) = [t.get_text() for t in ax.texts]
+    assert text == "5000\noff scale"
+    import matplotlib.pyplot as plt
+    plt.close(drawn[0])
+
+
 @pytest.mark.parametrize("true_dynamics_mean, clipped", [(5000.0, True), (150.0, False)])
 def test_returns_figure_keeps_the_learned_methods_readable(true_dynamics_mean, clipped):
     import matplotlib.pyplot as plt

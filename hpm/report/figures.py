@@ -101,16 +101,21 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
 
 def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     """Mean test return per env and method with 95% CIs over seeds; random actions and true_dynamics
-    as lines (the gap's two ends), and under each method the share of that gap it closes (IQM)."""
+    as lines (the gap's two ends), and under each method the share of that gap it closes (IQM).
+    A method with one seed has no interval: its bar has no error bar and its label says so."""
     envs = list(dict.fromkeys(summary["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.8), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
         part = summary[(summary["env"] == env) & (summary["method"] != catalog.RANDOM)].set_index("method")
         methods = ordered(part.index)
         means = part.loc[methods, "mean"].to_numpy()
-        low = np.nan_to_num(means - part.loc[methods, "ci_low"].to_numpy())
-        high = np.nan_to_num(part.loc[methods, "ci_high"].to_numpy() - means)
-        ax.bar(range(len(methods)), means, yerr=[low, high], capsize=3, color="tab:blue")
+        low = means - part.loc[methods, "ci_low"].to_numpy()  # NaN where there is no interval
+        high = part.loc[methods, "ci_high"].to_numpy() - means
+        ax.bar(range(len(methods)), means, color="tab:blue")
+        spread = np.isfinite(low) & np.isfinite(high)
+        if spread.any():
+            ax.errorbar(np.flatnonzero(spread), means[spread], yerr=[low[spread], high[spread]], fmt="none",
+                        ecolor="black", capsize=3)
         random = summary[(summary["env"] == env) & (summary["method"] == catalog.RANDOM)]
         if len(random):
             ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
@@ -120,8 +125,9 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
         gaps = part.loc[methods, "gap_closed"].to_numpy()
-        labels = [m if m == "true_dynamics" or not np.isfinite(g) else f"{m}\n{g:.0%}" for m, g in
-                  zip(methods, gaps, strict=True)]
+        seeds = part.loc[methods, "seeds"].to_numpy()
+        labels = [(m if m == "true_dynamics" or not np.isfinite(g) else f"{m}\n{g:.0%}")
+                  + ("\n1 seed" if n == 1 else "") for m, g, n in zip(methods, gaps, seeds, strict=True)]
         ax.set_xticks(range(len(methods)), labels, rotation=45, ha="right", fontsize=7)
         ax.set_title(env + (" (under each method: gap closed, IQM)" if np.isfinite(gaps).any() else ""), fontsize=9)
         ax.set_ylabel("mean test return")
@@ -138,6 +144,8 @@ def _keep_learned_methods_readable(ax, methods, means, low, high, references) ->
     others = [j for j in range(len(methods)) if j != i and np.isfinite(means[j])]
     if not others or not np.isfinite(means[i]):
         return False
+    has_interval = bool(np.isfinite(low[i]) and np.isfinite(high[i]))
+    low, high = np.nan_to_num(low), np.nan_to_num(high)  # no interval: the mean alone
     ends = np.concatenate([means[others] - low[others], means[others] + high[others], np.asarray(references, float)])
     ends = ends[np.isfinite(ends)]
     lo, hi = ends.min(), ends.max()
@@ -146,8 +154,8 @@ def _keep_learned_methods_readable(ax, methods, means, low, high, references) ->
         return False
     ax.set_ylim(lo - 0.15 * span, hi + 0.15 * span)
     above = means[i] > hi
-    ax.text(i, hi + 0.1 * span if above else lo - 0.1 * span,
-            f"{means[i]:.0f}\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]\noff scale",
+    interval = f"\n[{means[i] - low[i]:.0f}, {means[i] + high[i]:.0f}]" if has_interval else ""
+    ax.text(i, hi + 0.1 * span if above else lo - 0.1 * span, f"{means[i]:.0f}{interval}\noff scale",
             ha="center", va="top" if above else "bottom", fontsize=6,
             bbox={"facecolor": "white", "edgecolor": "none", "pad": 1})
     return True
