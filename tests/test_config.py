@@ -246,6 +246,7 @@ def test_the_figure4_paper_model_slice_changes_only_the_model_size(repo):
     config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
                          repo / "runs/figure4-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "hpm", 0),
+                                            ("halfcheetah", "hpm", 1), ("halfcheetah", "oracle", 0),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
                                             ("halfcheetah", "vanilla", 2)]
@@ -253,8 +254,8 @@ def test_the_figure4_paper_model_slice_changes_only_the_model_size(repo):
     assert (config["model"]["hidden"], config["model"]["layers"]) == (paper["model"]["hidden"],
                                                                       paper["model"]["layers"]) == (200, 4)
     full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
-    for method in ("hpm", "tmcl", "cadm"):  # narrowed to one seed, their options the preset's
-        assert config["method_table"][method] == {**full["method_table"][method], "seeds": [0]}
+    for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("oracle", [0])):  # options the preset's
+        assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     narrowed = {"model", "envs", "seeds", "methods", "method_table"}
     assert {k: v for k, v in config.items() if k not in narrowed} == \
         {k: v for k, v in full.items() if k not in narrowed}
