@@ -99,6 +99,18 @@ def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
     return save(fig, stem)
 
 
+def _draw_intervals(ax, x, means: np.ndarray, rows: pd.DataFrame, colour="black") -> tuple[np.ndarray, np.ndarray]:
+    """95% error bars at `x` from `rows`' ci_low / ci_high, only where an interval exists (one seed
+    gives none: no bar rather than one of zero width); the extents below and above the means,
+    NaN where there is no interval."""
+    low, high = means - rows["ci_low"].to_numpy(), rows["ci_high"].to_numpy() - means
+    shown = np.isfinite(low) & np.isfinite(high)
+    if shown.any():
+        ax.errorbar(np.asarray(x)[shown], means[shown], yerr=[low[shown], high[shown]], fmt="none", ecolor=colour,
+                    capsize=3)
+    return low, high
+
+
 def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     """Mean test return per env and method with 95% CIs over seeds; random actions and true_dynamics
     as lines (the gap's two ends), and under each method the share of that gap it closes (IQM).
@@ -109,13 +121,8 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         part = summary[(summary["env"] == env) & (summary["method"] != catalog.RANDOM)].set_index("method")
         methods = ordered(part.index)
         means = part.loc[methods, "mean"].to_numpy()
-        low = means - part.loc[methods, "ci_low"].to_numpy()  # NaN where there is no interval
-        high = part.loc[methods, "ci_high"].to_numpy() - means
         ax.bar(range(len(methods)), means, color="tab:blue")
-        spread = np.isfinite(low) & np.isfinite(high)
-        if spread.any():
-            ax.errorbar(np.flatnonzero(spread), means[spread], yerr=[low[spread], high[spread]], fmt="none",
-                        ecolor="black", capsize=3)
+        low, high = _draw_intervals(ax, np.arange(len(methods)), means, part.loc[methods])
         random = summary[(summary["env"] == env) & (summary["method"] == catalog.RANDOM)]
         if len(random):
             ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
@@ -172,8 +179,8 @@ def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, M
     if ks:
         rows = table.loc[[(k_env, k_methods[k]) for k in ks]]
         means = rows["mean"].to_numpy()
-        err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
-        left.errorbar(ks, means, yerr=err, marker="o", capsize=3)
+        (line,) = left.plot(ks, means, marker="o")
+        _draw_intervals(left, ks, means, rows, colour=line.get_color())
         if (k_env, "cadm") in table.index:
             left.axhline(float(table.loc[(k_env, "cadm"), "mean"]), color="grey", linestyle="--", label="cadm")
             left.legend(fontsize=7)
@@ -192,8 +199,9 @@ def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, M
         for offset, (method, label) in enumerate(similarity):
             rows = table.loc[[(env, method) for env in envs]]
             means = rows["mean"].to_numpy()
-            err = [np.nan_to_num(means - rows["ci_low"].to_numpy()), np.nan_to_num(rows["ci_high"].to_numpy() - means)]
-            right.bar(np.arange(len(envs)) + (offset - 0.5) * width, means, width, yerr=err, capsize=3, label=label)
+            x = np.arange(len(envs)) + (offset - 0.5) * width
+            right.bar(x, means, width, label=label)
+            _draw_intervals(right, x, means, rows)
         right.set_xticks(range(len(envs)), envs)
         right.legend(fontsize=7)
         right.set_ylabel("mean test return")
