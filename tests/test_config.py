@@ -217,10 +217,47 @@ def test_an_entrys_seeds_narrow_its_runs_only(config):
             config, "pendulum", method, 1)
 
 
+def _figure4(repo, *overlays):
+    return load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
+                       *(repo / overlay for overlay in overlays))
+
+
+def _figure4_with_the_quick_model(repo):
+    """The figure4 preset with the quick preset's 3 x 128 model, which most recorded slices ran."""
+    config = _figure4(repo)
+    quick = load_config(repo / "config.yaml", repo / "workflow/presets/quick.yaml")
+    config["model"] = {**config["model"], "hidden": quick["model"]["hidden"], "layers": quick["model"]["layers"]}
+    validate_config(config)
+    return config
+
+
+def test_the_figure4_preset_fits_the_papers_model(repo):
+    model = _figure4(repo)["model"]
+    assert model == load_config(repo / "config.yaml")["model"]
+    assert (model["hidden"], model["layers"]) == (200, 4)
+
+
+@pytest.mark.parametrize("slice_name", ["figure4", "figure4-ant", "figure4-pendulum", "figure4-pendulum-baselines",
+                                        "figure4-rounds"])
+def test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with(repo, slice_name):
+    """These slices' recorded runs fit 3 x 128: the overlay keeps their fingerprints when the
+    preset's model is not theirs."""
+    from hpm import pipeline
+
+    config = _figure4(repo, f"runs/{slice_name}/slice.yaml")
+    assert (config["model"]["hidden"], config["model"]["layers"]) == (128, 3)
+    assert config["model"] == _figure4_with_the_quick_model(repo)["model"]
+    full = _figure4_with_the_quick_model(repo)
+    full["training"]["iterations"] = config["training"]["iterations"]  # the two slices with other rounds
+    for env, method, seed in pipeline.runs(config):
+        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
+            full, env, method, seed)
+
+
 def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for_two(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml", repo / "runs/figure4/slice.yaml")
+    config = _figure4(repo, "runs/figure4/slice.yaml")
     counts = collections.Counter(method for _, method, _ in pipeline.runs(config))
     assert counts == {"hpm": 3, "ria": 3, "true_dynamics": 3, "vanilla": 2, "oracle": 2, "cadm": 2, "tmcl": 2}
 
@@ -228,52 +265,48 @@ def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for
 def test_the_figure4_rounds_slice_doubles_the_rounds_of_vanilla_hpm_and_oracle_on_halfcheetah(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
-                         repo / "runs/figure4-rounds/slice.yaml")
+    config = _figure4(repo, "runs/figure4-rounds/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "hpm", 0), ("halfcheetah", "hpm", 1),
                                             ("halfcheetah", "oracle", 0), ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1)]
     assert config["method_table"]["hpm"]["similarity_refresh"] == 20  # the preset's HPM, which the overlay keeps
     assert config["training"]["iterations"] == 24  # 23 rounds of MPC episodes after the random data's fit
-    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    full = _figure4(repo)
     assert {k: v for k, v in config["training"].items() if k != "iterations"} == \
         {k: v for k, v in full["training"].items() if k != "iterations"}
 
 
-def test_the_figure4_paper_model_slice_changes_only_the_model_size(repo):
+def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
-                         repo / "runs/figure4-paper-model/slice.yaml")
+    config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "hpm", 0),
                                             ("halfcheetah", "hpm", 1), ("halfcheetah", "oracle", 0),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
                                             ("halfcheetah", "vanilla", 2)]
-    paper = load_config(repo / "config.yaml")
-    assert (config["model"]["hidden"], config["model"]["layers"]) == (paper["model"]["hidden"],
-                                                                      paper["model"]["layers"]) == (200, 4)
-    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    full = _figure4(repo)
+    assert config["model"] == full["model"] == load_config(repo / "config.yaml")["model"]
     for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("oracle", [0])):  # options the preset's
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
-    narrowed = {"model", "envs", "seeds", "methods", "method_table"}
+    narrowed = {"envs", "seeds", "methods", "method_table"}
     assert {k: v for k, v in config.items() if k not in narrowed} == \
         {k: v for k, v in full.items() if k not in narrowed}
-    assert {k: v for k, v in config["model"].items() if k not in ("hidden", "layers")} == \
-        {k: v for k, v in full["model"].items() if k not in ("hidden", "layers")}
+    for env, method, seed in pipeline.runs(config):
+        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
+            full, env, method, seed)
 
 
 def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on_pendulum_for_3_seeds(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
-                         repo / "runs/figure4-pendulum/slice.yaml")
+    config = _figure4(repo, "runs/figure4-pendulum/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed)
                                             for method in ("hpm", "oracle", "true_dynamics", "vanilla")
                                             for seed in (0, 1, 2)]
     assert pipeline.planner_config(config, "pendulum").horizon == 25  # the preset's pendulum planner
     # the recorded runs are the preset's own: the overlay narrows, it changes no fingerprint
-    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    full = _figure4_with_the_quick_model(repo)
     for method in ("hpm", "oracle", "vanilla"):
         assert pipeline.train_fingerprint(config, "pendulum", method, 1) == pipeline.train_fingerprint(
             full, "pendulum", method, 1)
@@ -282,13 +315,12 @@ def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on
 def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with_5_fits(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
-                         repo / "runs/figure4-pendulum-baselines/slice.yaml")
+    config = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
     methods = ("cadm", "hpm", "oracle", "ria", "tmcl", "true_dynamics", "vanilla")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in (0, 1, 2)]
     assert config["training"]["iterations"] == 5  # 4 rounds of MPC episodes after the random data's fit
     assert pipeline.planner_config(config, "pendulum").horizon == 25
-    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    full = _figure4(repo)
     assert {k: v for k, v in config["training"].items() if k != "iterations"} == \
         {k: v for k, v in full["training"].items() if k != "iterations"}
     assert config["method_table"]["hpm"]["similarity_refresh"] == 20
@@ -297,9 +329,8 @@ def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with
 def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):
     from hpm import pipeline
 
-    config = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml",
-                         repo / "runs/figure4-ant/slice.yaml")
+    config = _figure4(repo, "runs/figure4-ant/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("ant", "hpm", 0), ("ant", "true_dynamics", 0)]
     # the recorded HPM run is the preset's own: the overlay narrows, it changes no fingerprint
-    full = load_config(repo / "config.yaml", repo / "workflow/presets/figure4.yaml")
+    full = _figure4_with_the_quick_model(repo)
     assert pipeline.train_fingerprint(config, "ant", "hpm", 0) == pipeline.train_fingerprint(full, "ant", "hpm", 0)

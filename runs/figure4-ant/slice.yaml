@@ -5,3 +5,6 @@
 envs: [ant]
 seeds: [0]
 methods: [true_dynamics, hpm]
+model:                  # the quick preset's 3 x 128, which these runs were made with (the preset's is 4 x 200)
+  hidden: 128
+  layers: 3

@@ -1,8 +1,7 @@
-# The overlay that measures what the paper's model size does at the figure4 budget on halfcheetah
-# (docs/learning.md, "The paper's model size"): the baselines' 4 x 200 ensemble (config.yaml's)
-# instead of the preset's 3 x 128, everything else as the preset; vanilla at seeds 0-2, HPM at 0-1,
-# TMCL, CaDM, oracle and true_dynamics at seed 0 (no model enters the latter's planning); from the
-# repository root:
+# The overlay that made the recorded halfcheetah tables at the figure4 preset's own model, the
+# baselines' 4 x 200 ensemble (docs/learning.md, "The paper's model size"; runs/figure4/slice.yaml
+# ran the quick preset's 3 x 128): vanilla at seeds 0-2, HPM at 0-1, TMCL, CaDM, oracle and
+# true_dynamics at seed 0 (no model enters the latter's planning); from the repository root:
 #   snakemake -j2 all --directory runs/figure4-paper-model --configfile workflow/presets/figure4.yaml runs/figure4-paper-model/slice.yaml
 envs: [halfcheetah]
 seeds: [0, 1, 2]
@@ -13,6 +12,3 @@ method_table:
   hpm: {seeds: [0, 1]}
   oracle: {seeds: [0]}
   true_dynamics: {seeds: [0]}
-model:
-  hidden: 200
-  layers: 4

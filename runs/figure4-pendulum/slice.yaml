@@ -4,3 +4,6 @@
 envs: [pendulum]
 seeds: [0, 1, 2]
 methods: [vanilla, oracle, hpm, true_dynamics]
+model:                  # the quick preset's 3 x 128, which these runs were made with (the preset's is 4 x 200)
+  hidden: 128
+  layers: 3

@@ -11,3 +11,6 @@ method_table:
   true_dynamics: {seeds: [0]}
 training:
   iterations: 24
+model:                  # the quick preset's 3 x 128, which these runs were made with (the preset's is 4 x 200)
+  hidden: 128
+  layers: 3

@@ -10,3 +10,6 @@ method_table:
   oracle: {seeds: [0, 1]}
   cadm: {seeds: [0, 1]}
   tmcl: {seeds: [0, 1]}
+model:                  # the quick preset's 3 x 128, which these runs were made with (the preset's is 4 x 200)
+  hidden: 128
+  layers: 3

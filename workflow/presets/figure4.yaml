@@ -4,15 +4,18 @@
 # rather than fit random-action data; the four methods with vanilla, oracle and true_dynamics,
 # 3 seeds, in pendulum and the claim's two envs, at one budget for every method. Returns in the
 # unseen test settings and, beside them, in the training settings (docs/results.md, "Figure 4").
-# The model and planner are the quick preset's, the planner looking 25 steps ahead in pendulum.
+# The model is config.yaml's, the baselines' 4 x 200 ensemble: at this budget it takes vanilla,
+# HPM, CaDM and oracle past 30% of the gap in the training settings on halfcheetah, where the
+# quick preset's 3 x 128 takes none of them there (docs/learning.md, "The paper's model size").
+# The planner is the quick preset's, looking 25 steps ahead in pendulum.
 # Its cost exceeds 2 hours on 2 cores by far (RIA's and HPM's fits: docs/learning.md, "The
 # figure4 budget"); a slice runs with one more overlay
 # that narrows envs, seeds or methods (lists replace; an entry's `seeds` narrows one method's),
-# e.g. the recorded ones, runs/figure4/slice.yaml (halfcheetah), runs/figure4-ant/slice.yaml
+# e.g. the recorded ones, runs/figure4-paper-model/slice.yaml (halfcheetah) and, with the quick
+# preset's 3 x 128 model, runs/figure4/slice.yaml (halfcheetah), runs/figure4-ant/slice.yaml
 # (ant), runs/figure4-pendulum/slice.yaml (pendulum), runs/figure4-pendulum-baselines/slice.yaml
-# (pendulum, every method, 5 fits), runs/figure4-rounds/slice.yaml (halfcheetah with 23
-# rounds) and runs/figure4-paper-model/slice.yaml (halfcheetah with the paper's 4 x 200 model),
-# each in its own directory:
+# (pendulum, every method, 5 fits) and runs/figure4-rounds/slice.yaml (halfcheetah with 23
+# rounds), each in its own directory:
 #   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml runs/figure4/slice.yaml
 envs: [pendulum, halfcheetah, ant]
 seeds: [0, 1, 2]
@@ -24,9 +27,6 @@ collect:
     train: 1            # the initial data: one random episode per training setting (11)
     heldout: 1          # random actions in the training settings: prediction error, and the
     test: 1             #   random-action end of the gap in the training and the test settings
-model:
-  hidden: 128
-  layers: 3
 training:
   iterations: 12        # iteration 0 on the random data, then 10 MPC episodes before each of the other 11
   epochs: 50            # per iteration, as RIA's budget: 50 passes over the data so far
