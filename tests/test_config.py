@@ -240,8 +240,8 @@ def test_the_figure4_preset_fits_the_papers_model(repo):
 @pytest.mark.parametrize("slice_name", ["figure4", "figure4-ant", "figure4-pendulum", "figure4-pendulum-baselines",
                                         "figure4-rounds"])
 def test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with(repo, slice_name):
-    """These slices' recorded runs fit 3 x 128: the overlay keeps their fingerprints when the
-    preset's model is not theirs."""
+    """These slices' recorded runs fit 3 x 128, not the preset's model: each overlay pins it, so it
+    gives its recorded runs' fingerprints."""
     from hpm import pipeline
 
     config = _figure4(repo, f"runs/{slice_name}/slice.yaml")
