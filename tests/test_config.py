@@ -282,12 +282,14 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "hpm", 0),
                                             ("halfcheetah", "hpm", 1), ("halfcheetah", "oracle", 0),
+                                            ("halfcheetah", "ria", 0),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
                                             ("halfcheetah", "vanilla", 2)]
     full = _figure4(repo)
     assert config["model"] == full["model"] == load_config(repo / "config.yaml")["model"]
-    for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("oracle", [0])):  # options the preset's
+    # each keeps the preset's options
+    for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     narrowed = {"envs", "seeds", "methods", "method_table"}
     assert {k: v for k, v in config.items() if k not in narrowed} == \
