@@ -245,9 +245,9 @@ def test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with(repo, sl
     from hpm import pipeline
 
     config = _figure4(repo, f"runs/{slice_name}/slice.yaml")
-    assert (config["model"]["hidden"], config["model"]["layers"]) == (128, 3)
-    assert config["model"] == _figure4_with_the_quick_model(repo)["model"]
     full = _figure4_with_the_quick_model(repo)
+    assert (config["model"]["hidden"], config["model"]["layers"]) == (128, 3)
+    assert config["model"] == full["model"]
     full["training"]["iterations"] = config["training"]["iterations"]  # the two slices with other rounds
     for env, method, seed in pipeline.runs(config):
         assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
@@ -287,7 +287,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
                                             ("halfcheetah", "vanilla", 2)]
     full = _figure4(repo)
-    assert config["model"] == full["model"] == load_config(repo / "config.yaml")["model"]
+    assert config["model"] == full["model"]  # the paper's: test_the_figure4_preset_fits_the_papers_model
     # each keeps the preset's options
     for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
@@ -307,11 +307,7 @@ def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on
                                             for method in ("hpm", "oracle", "true_dynamics", "vanilla")
                                             for seed in (0, 1, 2)]
     assert pipeline.planner_config(config, "pendulum").horizon == 25  # the preset's pendulum planner
-    # the recorded runs are the preset's own: the overlay narrows, it changes no fingerprint
-    full = _figure4_with_the_quick_model(repo)
-    for method in ("hpm", "oracle", "vanilla"):
-        assert pipeline.train_fingerprint(config, "pendulum", method, 1) == pipeline.train_fingerprint(
-            full, "pendulum", method, 1)
+    # its fingerprints: test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with
 
 
 def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with_5_fits(repo):
@@ -333,6 +329,4 @@ def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo
 
     config = _figure4(repo, "runs/figure4-ant/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("ant", "hpm", 0), ("ant", "true_dynamics", 0)]
-    # the recorded HPM run is the preset's own: the overlay narrows, it changes no fingerprint
-    full = _figure4_with_the_quick_model(repo)
-    assert pipeline.train_fingerprint(config, "ant", "hpm", 0) == pipeline.train_fingerprint(full, "ant", "hpm", 0)
+    # its fingerprints: test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with
