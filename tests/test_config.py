@@ -281,7 +281,8 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
 
     config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "hpm", 0),
-                                            ("halfcheetah", "hpm", 1), ("halfcheetah", "oracle", 0),
+                                            ("halfcheetah", "hpm", 1), ("halfcheetah", "hpm", 2),
+                                            ("halfcheetah", "oracle", 0),
                                             ("halfcheetah", "ria", 0),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
@@ -289,7 +290,8 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     full = _figure4(repo)
     assert config["model"] == full["model"]  # the paper's: test_the_figure4_preset_fits_the_papers_model
     # each keeps the preset's options
-    for method, seeds in (("hpm", [0, 1]), ("tmcl", [0]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
+    assert config["method_table"]["hpm"] == full["method_table"]["hpm"]  # all three seeds, refresh 20
+    for method, seeds in (("tmcl", [0]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     narrowed = {"envs", "seeds", "methods", "method_table"}
     assert {k: v for k, v in config.items() if k not in narrowed} == \
@@ -322,6 +324,20 @@ def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with
     assert {k: v for k, v in config["training"].items() if k != "iterations"} == \
         {k: v for k, v in full["training"].items() if k != "iterations"}
     assert config["method_table"]["hpm"]["similarity_refresh"] == 20
+
+
+def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant_at_the_presets_model(repo):
+    from hpm import pipeline
+
+    config = _figure4(repo, "runs/figure4-ant-paper-model/slice.yaml")
+    assert sorted(pipeline.runs(config)) == [("ant", "true_dynamics", 0), ("ant", "vanilla", 0)]
+    full = _figure4(repo)
+    narrowed = {"envs", "seeds", "methods"}
+    assert {k: v for k, v in config.items() if k not in narrowed} == \
+        {k: v for k, v in full.items() if k not in narrowed}  # the preset's 4 x 200 model among them
+    for env, method, seed in pipeline.runs(config):
+        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
+            full, env, method, seed)
 
 
 def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):

@@ -1,6 +1,6 @@
 # The overlay that made the recorded halfcheetah tables at the figure4 preset's own model, the
 # baselines' 4 x 200 ensemble (docs/learning.md, "The paper's model size"; runs/figure4/slice.yaml
-# ran the quick preset's 3 x 128): vanilla at seeds 0-2, HPM at 0-1, TMCL, CaDM, RIA, oracle and
+# ran the quick preset's 3 x 128): vanilla and HPM at seeds 0-2, TMCL, CaDM, RIA, oracle and
 # true_dynamics at seed 0 (no model enters the latter's planning); from the repository root:
 #   snakemake -j2 all --directory runs/figure4-paper-model --configfile workflow/presets/figure4.yaml runs/figure4-paper-model/slice.yaml
 envs: [halfcheetah]
@@ -10,6 +10,5 @@ method_table:
   tmcl: {seeds: [0]}
   cadm: {seeds: [0]}
   ria: {seeds: [0]}
-  hpm: {seeds: [0, 1]}
   oracle: {seeds: [0]}
   true_dynamics: {seeds: [0]}

@@ -11,7 +11,8 @@
 # Its cost exceeds 2 hours on 2 cores by far (RIA's and HPM's fits: docs/learning.md, "The
 # figure4 budget"); a slice runs with one more overlay
 # that narrows envs, seeds or methods (lists replace; an entry's `seeds` narrows one method's),
-# e.g. the recorded ones, runs/figure4-paper-model/slice.yaml (halfcheetah) and, with the quick
+# e.g. the recorded ones, runs/figure4-paper-model/slice.yaml (halfcheetah),
+# runs/figure4-ant-paper-model/slice.yaml (ant, vanilla) and, with the quick
 # preset's 3 x 128 model, runs/figure4/slice.yaml (halfcheetah), runs/figure4-ant/slice.yaml
 # (ant), runs/figure4-pendulum/slice.yaml (pendulum), runs/figure4-pendulum-baselines/slice.yaml
 # (pendulum, every method, 5 fits) and runs/figure4-rounds/slice.yaml (halfcheetah with 23
