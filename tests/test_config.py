@@ -231,6 +231,18 @@ def _figure4_with_the_quick_model(repo):
     return config
 
 
+def _assert_narrows_only(config, full, narrowed):
+    """A slice's config equals the preset's but for the `narrowed` keys, and each of its runs has the
+    preset's train fingerprint (so the recorded runs are the preset's own)."""
+    from hpm import pipeline
+
+    assert {k: v for k, v in config.items() if k not in narrowed} == \
+        {k: v for k, v in full.items() if k not in narrowed}
+    for env, method, seed in pipeline.runs(config):
+        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
+            full, env, method, seed)
+
+
 def test_the_figure4_preset_fits_the_papers_model(repo):
     model = _figure4(repo)["model"]
     assert model == load_config(repo / "config.yaml")["model"]
@@ -294,12 +306,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     assert config["method_table"]["hpm"] == full["method_table"]["hpm"]  # all three seeds, refresh 20
     for method, seeds in (("tmcl", [0, 1]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
-    narrowed = {"envs", "seeds", "methods", "method_table"}
-    assert {k: v for k, v in config.items() if k not in narrowed} == \
-        {k: v for k, v in full.items() if k not in narrowed}
-    for env, method, seed in pipeline.runs(config):
-        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
-            full, env, method, seed)
+    _assert_narrows_only(config, full, {"envs", "seeds", "methods", "method_table"})
 
 
 def test_the_figure4_pendulum_slice_runs_vanilla_oracle_hpm_and_true_dynamics_on_pendulum_for_3_seeds(repo):
@@ -332,13 +339,7 @@ def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant
 
     config = _figure4(repo, "runs/figure4-ant-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("ant", "true_dynamics", 0), ("ant", "vanilla", 0)]
-    full = _figure4(repo)
-    narrowed = {"envs", "seeds", "methods"}
-    assert {k: v for k, v in config.items() if k not in narrowed} == \
-        {k: v for k, v in full.items() if k not in narrowed}  # the preset's 4 x 200 model among them
-    for env, method, seed in pipeline.runs(config):
-        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
-            full, env, method, seed)
+    _assert_narrows_only(config, _figure4(repo), {"envs", "seeds", "methods"})  # the 4 x 200 model kept
 
 
 def test_the_figure4_ant_slice_runs_hpm_and_true_dynamics_on_ant_for_seed_0(repo):
