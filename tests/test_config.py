@@ -297,14 +297,16 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
                                             ("halfcheetah", "oracle", 0),
                                             ("halfcheetah", "ria", 0),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "tmcl", 1),
+                                            ("halfcheetah", "tmcl", 2),
                                             ("halfcheetah", "true_dynamics", 0),
                                             ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
                                             ("halfcheetah", "vanilla", 2)]
     full = _figure4(repo)
     assert config["model"] == full["model"]  # the paper's: test_the_figure4_preset_fits_the_papers_model
     # each keeps the preset's options
-    assert config["method_table"]["hpm"] == full["method_table"]["hpm"]  # all three seeds, refresh 20
-    for method, seeds in (("tmcl", [0, 1]), ("cadm", [0]), ("ria", [0]), ("oracle", [0])):
+    for method in ("hpm", "tmcl"):  # all three seeds, and HPM's similarity refresh 20
+        assert config["method_table"][method] == full["method_table"][method]
+    for method, seeds in (("cadm", [0]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     _assert_narrows_only(config, full, {"envs", "seeds", "methods", "method_table"})
 
