@@ -292,7 +292,8 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
-    assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "hpm", 0),
+    assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "cadm", 1),
+                                            ("halfcheetah", "hpm", 0),
                                             ("halfcheetah", "hpm", 1), ("halfcheetah", "hpm", 2),
                                             ("halfcheetah", "oracle", 0),
                                             ("halfcheetah", "ria", 0),
@@ -306,7 +307,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     # each keeps the preset's options
     for method in ("hpm", "tmcl"):  # all three seeds, and HPM's similarity refresh 20
         assert config["method_table"][method] == full["method_table"][method]
-    for method, seeds in (("cadm", [0]), ("ria", [0]), ("oracle", [0])):
+    for method, seeds in (("cadm", [0, 1]), ("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     _assert_narrows_only(config, full, {"envs", "seeds", "methods", "method_table"})
 
