@@ -293,6 +293,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
 
     config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
     assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "cadm", 1),
+                                            ("halfcheetah", "cadm", 2),
                                             ("halfcheetah", "hpm", 0),
                                             ("halfcheetah", "hpm", 1), ("halfcheetah", "hpm", 2),
                                             ("halfcheetah", "oracle", 0),
@@ -305,9 +306,9 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     full = _figure4(repo)
     assert config["model"] == full["model"]  # the paper's: test_the_figure4_preset_fits_the_papers_model
     # each keeps the preset's options
-    for method in ("hpm", "tmcl"):  # all three seeds, and HPM's similarity refresh 20
+    for method in ("cadm", "hpm", "tmcl"):  # all three seeds, and HPM's similarity refresh 20
         assert config["method_table"][method] == full["method_table"][method]
-    for method, seeds in (("cadm", [0, 1]), ("ria", [0]), ("oracle", [0])):
+    for method, seeds in (("ria", [0]), ("oracle", [0])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     _assert_narrows_only(config, full, {"envs", "seeds", "methods", "method_table"})
 
