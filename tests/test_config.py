@@ -297,7 +297,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
                                             ("halfcheetah", "hpm", 0),
                                             ("halfcheetah", "hpm", 1), ("halfcheetah", "hpm", 2),
                                             ("halfcheetah", "oracle", 0), ("halfcheetah", "oracle", 1),
-                                            ("halfcheetah", "ria", 0),
+                                            ("halfcheetah", "ria", 0), ("halfcheetah", "ria", 1),
                                             ("halfcheetah", "tmcl", 0), ("halfcheetah", "tmcl", 1),
                                             ("halfcheetah", "tmcl", 2),
                                             ("halfcheetah", "true_dynamics", 0),
@@ -308,7 +308,7 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     # each keeps the preset's options
     for method in ("cadm", "hpm", "tmcl"):  # all three seeds, and HPM's similarity refresh 20
         assert config["method_table"][method] == full["method_table"][method]
-    for method, seeds in (("ria", [0]), ("oracle", [0, 1])):
+    for method, seeds in (("ria", [0, 1]), ("oracle", [0, 1])):
         assert config["method_table"][method] == {**full["method_table"][method], "seeds": seeds}
     _assert_narrows_only(config, full, {"envs", "seeds", "methods", "method_table"})
 
