@@ -292,17 +292,10 @@ def test_the_figure4_paper_model_slice_narrows_the_preset_only(repo):
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-paper-model/slice.yaml")
-    assert sorted(pipeline.runs(config)) == [("halfcheetah", "cadm", 0), ("halfcheetah", "cadm", 1),
-                                            ("halfcheetah", "cadm", 2),
-                                            ("halfcheetah", "hpm", 0),
-                                            ("halfcheetah", "hpm", 1), ("halfcheetah", "hpm", 2),
-                                            ("halfcheetah", "oracle", 0), ("halfcheetah", "oracle", 1),
-                                            ("halfcheetah", "ria", 0), ("halfcheetah", "ria", 1),
-                                            ("halfcheetah", "tmcl", 0), ("halfcheetah", "tmcl", 1),
-                                            ("halfcheetah", "tmcl", 2),
-                                            ("halfcheetah", "true_dynamics", 0),
-                                            ("halfcheetah", "vanilla", 0), ("halfcheetah", "vanilla", 1),
-                                            ("halfcheetah", "vanilla", 2)]
+    seeds_by_method = {"cadm": (0, 1, 2), "hpm": (0, 1, 2), "oracle": (0, 1), "ria": (0, 1), "tmcl": (0, 1, 2),
+                       "true_dynamics": (0,), "vanilla": (0, 1, 2)}
+    assert sorted(pipeline.runs(config)) == [("halfcheetah", method, seed)
+                                            for method in sorted(seeds_by_method) for seed in seeds_by_method[method]]
     full = _figure4(repo)
     assert config["model"] == full["model"]  # the paper's: test_the_figure4_preset_fits_the_papers_model
     # each keeps the preset's options
