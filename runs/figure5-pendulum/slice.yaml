@@ -7,11 +7,11 @@
 envs: [pendulum]
 seeds: [0, 1, 2]
 methods: [hpm, hpm_k1, hpm_k2, hpm_k5, hpm_euclidean, true_dynamics]
-method_table:
-  hpm_k1: {kind: hpm, top_k: 1, envs: [pendulum], similarity_refresh: 20}
-  hpm_k2: {kind: hpm, top_k: 2, envs: [pendulum], similarity_refresh: 20}
-  hpm_k5: {kind: hpm, top_k: 5, envs: [pendulum], similarity_refresh: 20}
-  hpm_euclidean: {kind: hpm, similarity: euclidean, envs: [pendulum, halfcheetah], similarity_refresh: 20}
+method_table:          # config.yaml's Figure 5 entries, with the preset hpm's similarity refresh
+  hpm_k1: {similarity_refresh: 20}
+  hpm_k2: {similarity_refresh: 20}
+  hpm_k5: {similarity_refresh: 20}
+  hpm_euclidean: {similarity_refresh: 20}
 training:
   iterations: 5
 model:
