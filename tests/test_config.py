@@ -332,16 +332,16 @@ def test_the_figure4_pendulum_baselines_slice_runs_every_method_on_pendulum_with
 
 
 def test_the_figure5_pendulum_slice_runs_figure_5s_variants_at_the_pendulum_baselines_budget(repo):
-    """k = 1, 2, 3 (hpm), 5 and Euclidean HPM on pendulum for 3 seeds, each variant differing from the
+    """k = 1, 2, 3 (hpm), 4, 5 and Euclidean HPM on pendulum for 3 seeds, each variant differing from the
     preset's hpm in its ablated option alone (so the report pairs them for Figure 5's claims), and
     hpm and true_dynamics the very runs of the pendulum-baselines slice."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure5-pendulum/slice.yaml")
-    methods = ("hpm", "hpm_euclidean", "hpm_k1", "hpm_k2", "hpm_k5", "true_dynamics")
+    methods = ("hpm", "hpm_euclidean", "hpm_k1", "hpm_k2", "hpm_k4", "hpm_k5", "true_dynamics")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in (0, 1, 2)]
     variants = pipeline.ablation_variants(config)
-    assert variants["top_k"] == {"1": "hpm_k1", "2": "hpm_k2", "3": "hpm", "5": "hpm_k5"}
+    assert variants["top_k"] == {"1": "hpm_k1", "2": "hpm_k2", "3": "hpm", "4": "hpm_k4", "5": "hpm_k5"}
     assert variants["similarity"] == {"cde": "hpm", "euclidean": "hpm_euclidean"}
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
     for method in ("hpm", "true_dynamics"):
