@@ -250,7 +250,7 @@ def test_the_figure4_preset_fits_the_papers_model(repo):
 
 
 @pytest.mark.parametrize("slice_name", ["figure4", "figure4-ant", "figure4-pendulum", "figure4-pendulum-baselines",
-                                        "figure4-rounds"])
+                                        "figure4-pendulum-hpm-ria", "figure4-rounds"])
 def test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with(repo, slice_name):
     """These slices' recorded runs fit 3 x 128, not the preset's model: each overlay pins it, so it
     gives its recorded runs' fingerprints."""
@@ -345,6 +345,21 @@ def test_the_figure5_pendulum_slice_runs_figure_5s_variants_at_the_pendulum_base
     assert variants["similarity"] == {"cde": "hpm", "euclidean": "hpm_euclidean"}
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
     for method in ("hpm", "true_dynamics"):
+        for seed in (0, 1, 2):
+            assert pipeline.train_fingerprint(config, "pendulum", method, seed) == pipeline.train_fingerprint(
+                baselines, "pendulum", method, seed)
+
+
+def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_5_seeds_at_the_pendulum_baselines_budget(repo):
+    """HPM, RIA and true_dynamics on pendulum at seeds 0-4, the first three seeds of each the very runs
+    of the pendulum-baselines slice (whose RIA its three seeds could not separate from HPM)."""
+    from hpm import pipeline
+
+    config = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
+    methods = ("hpm", "ria", "true_dynamics")
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(5)]
+    baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
+    for method in methods:
         for seed in (0, 1, 2):
             assert pipeline.train_fingerprint(config, "pendulum", method, seed) == pipeline.train_fingerprint(
                 baselines, "pendulum", method, seed)
