@@ -181,23 +181,52 @@ def test_resumed_training_equals_uninterrupted(tmp_path, initial_data, monkeypat
     assert list(logs[0]["iteration"]) == [0, 1, 2] and logs[0]["train_return"].notna().sum() == 2
 
 
-def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data):
-    train(tiny_config(iterations=1), initial_data, tmp_path)
-    (tmp_path / "model.pt").unlink()
+def cut_off_after_first_iteration(config, initial_data, run_dir, monkeypatch):
+    """Train until iteration 1's fit, then stop as a kill would: iteration 0's checkpoint stays."""
+    real_fit, calls = loop.fit, []
+
+    def interrupted_fit(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_fit(*args, **kwargs)
+
+    with monkeypatch.context() as patched:
+        patched.setattr(loop, "fit", interrupted_fit)
+        with pytest.raises(KeyboardInterrupt):
+            train(config, initial_data, run_dir)
+    assert (run_dir / "checkpoint" / "last.pt").exists() and not (run_dir / "model.pt").exists()
+
+
+def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data, monkeypatch):
+    cut_off_after_first_iteration(tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
     with pytest.raises(TrainingError, match="written by another config"):
-        train(tiny_config(iterations=1, learning_rate=0.01), initial_data, tmp_path)
+        train(tiny_config(iterations=2, learning_rate=0.01), initial_data, tmp_path)
     assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
 
 
-def test_checkpoint_for_other_initial_data_is_refused(tmp_path, initial_data):
+def test_checkpoint_for_other_initial_data_is_refused(tmp_path, initial_data, monkeypatch):
     """The same train config on other data (collect's episodes per setting changed, say) must
     not resume the old run's checkpoint."""
-    train(tiny_config(iterations=1), initial_data, tmp_path)
-    (tmp_path / "model.pt").unlink()
+    cut_off_after_first_iteration(tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
     other = [collect_random_episodes("pendulum", "train", s, 2, 25, 1) for s in tiny_config().train_settings]
     with pytest.raises(TrainingError, match="for other initial data"):
-        train(tiny_config(iterations=1), other, tmp_path)
+        train(tiny_config(iterations=2), other, tmp_path)
     assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
+
+
+def test_a_finished_run_keeps_no_checkpoint_so_a_rerun_trains_anew(tmp_path, initial_data, monkeypatch, capsys):
+    """Rerunning a finished train job (snakemake --forcerun train, or after a code change) fits
+    every iteration again instead of resuming at the last one and writing the old model back."""
+    config = tiny_config(iterations=2)
+    train(config, initial_data, tmp_path)
+    assert (tmp_path / "model.pt").exists() and not (tmp_path / "checkpoint").exists()
+    fits = []
+    real_fit = loop.fit
+    monkeypatch.setattr(loop, "fit", lambda *args, **kwargs: fits.append(1) or real_fit(*args, **kwargs))
+    capsys.readouterr()
+    train(config, initial_data, tmp_path)
+    assert len(fits) == 2 and "resuming" not in capsys.readouterr().out
 
 
 def test_model_file_round_trip_and_corruption(tmp_path, initial_data):

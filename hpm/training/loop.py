@@ -8,6 +8,7 @@ so a run resumed from the checkpoint of iteration i continues exactly as it woul
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -204,4 +205,10 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
     save_world(world, config, run_dir / artifacts.MODEL_FILE)
     with atomic_path(run_dir / artifacts.TRAINING_LOG_FILE) as tmp:
         pd.DataFrame(log_rows).to_csv(tmp, index=False)
+    # The checkpoint is for a run cut off before its end; kept past it, a rerun of the finished job
+    # (`--forcerun train`, a code change, another HPM_MATMUL) would resume at its last iteration and
+    # write the old model again instead of training anew.
+    checkpoint_path.unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        checkpoint_path.parent.rmdir()
     return world
