@@ -351,8 +351,8 @@ def test_the_figure5_pendulum_slice_runs_figure_5s_variants_at_the_pendulum_base
 
 
 def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_5_seeds_at_the_pendulum_baselines_budget(repo):
-    """HPM, RIA and true_dynamics on pendulum at seeds 0-4, the first three seeds of each the very runs
-    of the pendulum-baselines slice (whose RIA its three seeds could not separate from HPM)."""
+    """HPM, RIA and true_dynamics on pendulum at seeds 0-4, the first three seeds of each with the
+    configs of the pendulum-baselines slice (whose three seeds could not separate RIA from HPM)."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
