@@ -350,14 +350,14 @@ def test_the_figure5_pendulum_slice_runs_figure_5s_variants_at_the_pendulum_base
                 baselines, "pendulum", method, seed)
 
 
-def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_5_seeds_at_the_pendulum_baselines_budget(repo):
-    """HPM, RIA and true_dynamics on pendulum at seeds 0-4, the first three seeds of each with the
+def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_8_seeds_at_the_pendulum_baselines_budget(repo):
+    """HPM, RIA and true_dynamics on pendulum at seeds 0-7, the first three seeds of each with the
     configs of the pendulum-baselines slice (whose three seeds could not separate RIA from HPM)."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
     methods = ("hpm", "ria", "true_dynamics")
-    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(5)]
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(8)]
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
     for method in methods:
         for seed in (0, 1, 2):
