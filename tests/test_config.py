@@ -231,6 +231,15 @@ def _figure4_with_the_quick_model(repo):
     return config
 
 
+def _assert_same_train_fingerprints(config, other, runs):
+    """Each (env, method, seed) in `runs` trains the same in `config` as in `other`."""
+    from hpm import pipeline
+
+    for env, method, seed in runs:
+        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
+            other, env, method, seed), (env, method, seed)
+
+
 def _assert_narrows_only(config, full, narrowed):
     """A slice's config equals the preset's but for the `narrowed` keys, and each of its runs has the
     preset's train fingerprint (so the recorded runs are the preset's own)."""
@@ -238,9 +247,7 @@ def _assert_narrows_only(config, full, narrowed):
 
     assert {k: v for k, v in config.items() if k not in narrowed} == \
         {k: v for k, v in full.items() if k not in narrowed}
-    for env, method, seed in pipeline.runs(config):
-        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
-            full, env, method, seed)
+    _assert_same_train_fingerprints(config, full, pipeline.runs(config))
 
 
 def test_the_figure4_preset_fits_the_papers_model(repo):
@@ -261,9 +268,7 @@ def test_the_3x128_figure4_slices_pin_the_model_they_were_recorded_with(repo, sl
     assert (config["model"]["hidden"], config["model"]["layers"]) == (128, 3)
     assert config["model"] == full["model"]
     full["training"]["iterations"] = config["training"]["iterations"]  # the two slices with other rounds
-    for env, method, seed in pipeline.runs(config):
-        assert pipeline.train_fingerprint(config, env, method, seed) == pipeline.train_fingerprint(
-            full, env, method, seed)
+    _assert_same_train_fingerprints(config, full, pipeline.runs(config))
 
 
 def test_the_figure4_slice_runs_the_claims_pair_for_three_seeds_and_the_rest_for_two(repo):
@@ -344,10 +349,8 @@ def test_the_figure5_pendulum_slice_runs_figure_5s_variants_at_the_pendulum_base
     assert variants["top_k"] == {"1": "hpm_k1", "2": "hpm_k2", "3": "hpm", "4": "hpm_k4", "5": "hpm_k5"}
     assert variants["similarity"] == {"cde": "hpm", "euclidean": "hpm_euclidean"}
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
-    for method in ("hpm", "true_dynamics"):
-        for seed in (0, 1, 2):
-            assert pipeline.train_fingerprint(config, "pendulum", method, seed) == pipeline.train_fingerprint(
-                baselines, "pendulum", method, seed)
+    _assert_same_train_fingerprints(config, baselines, [("pendulum", method, seed)
+                                                        for method in ("hpm", "true_dynamics") for seed in (0, 1, 2)])
 
 
 def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_8_seeds_at_the_pendulum_baselines_budget(repo):
@@ -359,10 +362,8 @@ def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_8_seeds_at_the_pen
     methods = ("hpm", "ria", "true_dynamics")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(8)]
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
-    for method in methods:
-        for seed in (0, 1, 2):
-            assert pipeline.train_fingerprint(config, "pendulum", method, seed) == pipeline.train_fingerprint(
-                baselines, "pendulum", method, seed)
+    _assert_same_train_fingerprints(config, baselines, [("pendulum", method, seed)
+                                                        for method in methods for seed in (0, 1, 2)])
 
 
 def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant_at_the_presets_model(repo):

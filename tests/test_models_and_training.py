@@ -156,20 +156,7 @@ def model_state(path):
 def test_resumed_training_equals_uninterrupted(tmp_path, initial_data, monkeypatch):
     config = tiny_config()
     train(config, initial_data, tmp_path / "whole")
-
-    real_fit, calls = loop.fit, []
-
-    def interrupted_fit(*args, **kwargs):
-        calls.append(1)
-        if len(calls) == 3:  # killed during iteration 2, after iteration 1's checkpoint
-            raise KeyboardInterrupt
-        return real_fit(*args, **kwargs)
-
-    monkeypatch.setattr(loop, "fit", interrupted_fit)
-    with pytest.raises(KeyboardInterrupt):
-        train(config, initial_data, tmp_path / "resumed")
-    assert not (tmp_path / "resumed" / "model.pt").exists()  # nothing that looks finished
-    monkeypatch.setattr(loop, "fit", real_fit)
+    cut_off_during_fit(3, config, initial_data, tmp_path / "resumed", monkeypatch)  # after iteration 1's checkpoint
     train(config, initial_data, tmp_path / "resumed")
 
     whole, resumed = model_state(tmp_path / "whole" / "model.pt"), model_state(tmp_path / "resumed" / "model.pt")
@@ -181,13 +168,14 @@ def test_resumed_training_equals_uninterrupted(tmp_path, initial_data, monkeypat
     assert list(logs[0]["iteration"]) == [0, 1, 2] and logs[0]["train_return"].notna().sum() == 2
 
 
-def cut_off_after_first_iteration(config, initial_data, run_dir, monkeypatch):
-    """Train until iteration 1's fit, then stop as a kill would: iteration 0's checkpoint stays."""
+def cut_off_during_fit(fit_number, config, initial_data, run_dir, monkeypatch):
+    """Train until the `fit_number`-th fit (1-based, one per iteration), then stop as a kill would:
+    the previous iteration's checkpoint stays, and nothing that looks finished."""
     real_fit, calls = loop.fit, []
 
     def interrupted_fit(*args, **kwargs):
         calls.append(1)
-        if len(calls) == 2:
+        if len(calls) == fit_number:
             raise KeyboardInterrupt
         return real_fit(*args, **kwargs)
 
@@ -199,7 +187,7 @@ def cut_off_after_first_iteration(config, initial_data, run_dir, monkeypatch):
 
 
 def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data, monkeypatch):
-    cut_off_after_first_iteration(tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
+    cut_off_during_fit(2, tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
     with pytest.raises(TrainingError, match="written by another config"):
         train(tiny_config(iterations=2, learning_rate=0.01), initial_data, tmp_path)
     assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
@@ -208,7 +196,7 @@ def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data, monke
 def test_checkpoint_for_other_initial_data_is_refused(tmp_path, initial_data, monkeypatch):
     """The same train config on other data (collect's episodes per setting changed, say) must
     not resume the old run's checkpoint."""
-    cut_off_after_first_iteration(tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
+    cut_off_during_fit(2, tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
     other = [collect_random_episodes("pendulum", "train", s, 2, 25, 1) for s in tiny_config().train_settings]
     with pytest.raises(TrainingError, match="for other initial data"):
         train(tiny_config(iterations=2), other, tmp_path)
