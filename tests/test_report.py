@@ -145,15 +145,27 @@ def verdicts_of(returns, scores):
 def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned():
     claims = verdicts_of(learned_returns(), three_seed_scores())
     verdicts = claims["verdict"]
-    assert verdicts["hpm_beats_ria_returns"] == "holds"       # halfcheetah 310 [300, 320] > 202 [190, 215]; ant not run
-    assert "not run: ant" in claims.loc["hpm_beats_ria_returns", "evidence"]
-    assert "gap closed 36% [35%, 37%]" in claims.loc["hpm_beats_ria_returns", "evidence"]
+    # halfcheetah 310 [300, 320] > 202 [190, 215] holds, but the claim names ant too, which did not run
+    assert verdicts["hpm_beats_ria_returns"] == "inconclusive"
+    evidence = claims.loc["hpm_beats_ria_returns", "evidence"]
+    assert "(the intervals are apart); not run: ant" in evidence and "gap closed 36% [35%, 37%]" in evidence
     assert verdicts["hpm_clusters_best"] == "holds"           # 0.85 [0.8, 0.9] above 0.55, 0.32, 0.05
-    assert verdicts["k_above_1_beats_k1"] == "holds"          # -273 [-300, -250] above -623
+    # k = 3 (hpm): -273 [-300, -250] above k = 1's -623 holds; k = 2, 4 and 5 did not run
+    assert verdicts["k_above_1_beats_k1"] == "inconclusive"
+    assert "not run: pendulum k=2 vs k=1, pendulum k=4 vs k=1, pendulum k=5 vs k=1" in claims.loc[
+        "k_above_1_beats_k1", "evidence"]
+    returns = learned_returns()
+    halfcheetah = returns[(returns["env"] == "halfcheetah") & ~returns["method"].str.startswith("hpm_")]
+    variants = returns[(returns["env"] == "pendulum") & (returns["method"] == "hpm")]
+    complete = pd.concat([returns, halfcheetah.assign(env="ant")]
+                         + [variants.assign(method=f"hpm_k{k}") for k in (2, 4, 5)])
+    verdicts = verdicts_of(complete, three_seed_scores())["verdict"]
+    assert verdicts["hpm_beats_ria_returns"] == "holds" and verdicts["k_above_1_beats_k1"] == "holds"
     # pendulum: euclidean's interval lies above cde's (does not hold); halfcheetah: euclidean did not learn
     assert verdicts["cde_beats_euclidean"] == "does not hold"
     evidence = claims.loc["cde_beats_euclidean", "evidence"]
-    assert "halfcheetah: hpm" in evidence and "hpm_euclidean did not learn the task: closes 15% of the gap" in evidence
+    assert "halfcheetah: hpm" in evidence
+    assert "hpm_euclidean did not learn the task: closes 15.0% of the gap" in evidence
     empty = judged_claims(tables.returns_table(learned_returns()).iloc[0:0],
                           tables.clustering_table(three_seed_scores()).iloc[0:0], ABLATIONS)
     assert set(empty["verdict"]) == {"not run"}
@@ -169,7 +181,7 @@ def test_hpm_against_every_baseline_is_judged_comparison_by_comparison():
     evidence = claim["evidence"]
     assert "pendulum against cadm: hpm -273.3" in evidence and "vs cadm -510.0" in evidence
     assert "pendulum against tmcl" in evidence and "the 95% intervals overlap" in evidence
-    assert "ria did not learn the task: closes 10% of the gap" in evidence
+    assert "ria did not learn the task: closes 10.0% of the gap" in evidence
     assert "halfcheetah against ria: hpm 310.0" in evidence  # holds there, as in hpm_beats_ria_returns
     assert "not run: ant against tmcl, ant against cadm, ant against ria, halfcheetah against tmcl" in evidence
     tmcl = (returns["env"] == "pendulum") & (returns["method"] == "tmcl")
@@ -177,7 +189,9 @@ def test_hpm_against_every_baseline_is_judged_comparison_by_comparison():
     assert verdicts_of(returns, three_seed_scores()).loc["hpm_beats_baselines_returns", "verdict"] == "does not hold"
     learned_pair = returns[returns["env"] == "halfcheetah"]
     claim = verdicts_of(learned_pair, three_seed_scores()).loc["hpm_beats_baselines_returns"]
-    assert claim["verdict"] == "holds"  # the one comparison that ran holds; the rest are named as not run
+    assert claim["verdict"] == "inconclusive"  # the one comparison that ran holds; the other eight did not run
+    assert "halfcheetah against ria: hpm 310.0" in claim["evidence"] and "holds (the intervals are apart)" in claim[
+        "evidence"]
     assert "not run: ant against tmcl" in claim["evidence"]
 
 
@@ -214,11 +228,15 @@ def test_a_verdict_with_one_seed_is_inconclusive():
 def test_a_method_below_the_learning_floor_makes_the_claim_inconclusive():
     returns = learned_returns()
     ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")
-    returns.loc[ria, "return"] -= 100  # ria 102: 15% of the gap; hpm still far above it
+    returns.loc[ria, "return"] -= 100  # ria 101.7: 15.1% of the gap; hpm still far above it
     claims = verdicts_of(returns, three_seed_scores())
     assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
-    assert "ria did not learn the task: closes 15% of the gap, under 25%" in claims.loc["hpm_beats_ria_returns",
+    assert "ria did not learn the task: closes 15.1% of the gap, under 25%" in claims.loc["hpm_beats_ria_returns",
                                                                                           "evidence"]
+    returns["return"] = returns["return"].astype(float)
+    returns.loc[ria, "return"] = 199.6  # 24.96% of the gap: the tables' whole percent shows 25%, the floor's
+    evidence = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns", "evidence"]
+    assert "ria did not learn the task: closes 24.9% of the gap, under 25%" in evidence
     no_references = returns[~returns["method"].isin(["random", "true_dynamics"])]
     claims = verdicts_of(no_references, three_seed_scores())
     assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
@@ -245,12 +263,13 @@ def test_the_learning_floor_reads_the_iqm_not_the_mean():
     assert summary.loc[("halfcheetah", "ria"), "gap_closed"] == pytest.approx(0.1, abs=0.002)
     assert summary.loc[("halfcheetah", "ria"), "mean"] == pytest.approx(351)
     claim = verdicts_of(rows, three_seed_scores()).loc["hpm_beats_ria_returns"]
-    assert claim["verdict"] == "inconclusive" and "ria did not learn the task: closes 10%" in claim["evidence"]
+    assert claim["verdict"] == "inconclusive" and "ria did not learn the task: closes 10.1%" in claim["evidence"]
     # the outlier on the other side: ria's mean 50 lies under hpm's interval, its IQM clears the floor
     ria = {seed: dict(zip(settings, (300 + seed, 300 + seed, 300 + seed, -1450 + seed), strict=True))
            for seed in range(3)}
     rows = pd.concat([rows[rows["method"] != "ria"], pd.DataFrame(returns_rows("halfcheetah", "ria", ria))])
-    assert verdicts_of(rows, three_seed_scores()).loc["hpm_beats_ria_returns", "verdict"] == "holds"
+    evidence = verdicts_of(rows, three_seed_scores()).loc["hpm_beats_ria_returns", "evidence"]
+    assert evidence.startswith("halfcheetah: hpm") and ": holds (the intervals are apart)" in evidence
 
 
 def test_touching_intervals_are_inconclusive():
@@ -272,9 +291,12 @@ def test_a_seed_that_missed_a_setting_is_not_counted():
     claims = verdicts_of(two_complete, three_seed_scores())
     assert "ria ran 2 seed(s), fewer than 3" in claims.loc["hpm_beats_ria_returns", "evidence"]
     missing_setting = returns[~((returns["method"] == "ria") & (returns["setting"] == "b"))]
-    summary = tables.returns_table(missing_setting).set_index(["env", "method"])
-    assert summary.loc[("halfcheetah", "ria"), "seeds"] == 0  # no seed has both settings: nothing to average
-    assert np.isnan(summary.loc[("halfcheetah", "ria"), "gap_closed"])
+    # no seed of ria has both settings: not a seed that missed one but tables of different settings
+    with pytest.raises(ValueError, match="returns of ria in halfcheetah/test cover the settings a, not b"):
+        tables.returns_table(missing_setting)
+    stray = returns_rows("halfcheetah", "random", {0: {"c": -50}})  # one stray setting would drop every method
+    with pytest.raises(ValueError, match="returns of hpm in halfcheetah/test cover the settings a, b, not c"):
+        tables.returns_table(pd.concat([returns, pd.DataFrame(stray)]))
 
 
 def test_a_seed_scored_twice_counts_once_in_the_clustering_table():
@@ -290,7 +312,8 @@ def test_an_env_without_every_method_is_named_in_the_clustering_evidence():
     scores = three_seed_scores()
     halfcheetah = scores[scores["method"].isin(["hpm", "ria"])].assign(env="halfcheetah")
     claim = verdicts_of(learned_returns(), pd.concat([scores, halfcheetah])).loc["hpm_clusters_best"]
-    assert claim["verdict"] == "holds"  # judged where all four ran
+    assert claim["verdict"] == "inconclusive"  # holds where all four ran, halfcheetah lacks two
+    assert "holds against ria (the intervals are apart)" in claim["evidence"]
     assert claim["evidence"].endswith("not run: halfcheetah (no tmcl, cadm)")
 
 

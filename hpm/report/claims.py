@@ -51,8 +51,9 @@ def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool,
             if not np.isfinite(row["gap_closed"]):
                 return INCONCLUSIVE, "learning not checked: " + no_gap.format(method=row.name[-1])
             if row["gap_closed"] < LEARNING_FLOOR:
-                return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {row['gap_closed']:.0%} of the "
-                                      f"gap, under {LEARNING_FLOOR:.0%}")
+                gap = _percent(row["gap_closed"])
+                return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {gap} of the gap, "
+                                      f"under {LEARNING_FLOOR:.0%}")
     (b, b_low, b_high), (o, o_low, o_high) = _bounds(better, metric), _bounds(other, metric)
     if not np.isfinite([b, b_low, b_high, o, o_low, o_high]).all():
         return INCONCLUSIVE, "no interval"
@@ -63,9 +64,20 @@ def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool,
     return INCONCLUSIVE, "the 95% intervals overlap"
 
 
-def _combined(verdicts: list[str]) -> str:
-    """A claim made of several comparisons: does not hold if one does not, holds if all do."""
-    return FAILS if FAILS in verdicts else INCONCLUSIVE if INCONCLUSIVE in verdicts else HOLDS
+def _combined(verdicts: list[str], complete: bool = True) -> str:
+    """A claim made of several comparisons: does not hold if one does not, holds if all do and
+    (`complete`) every comparison it names ran: one that holds where it ran says nothing of the
+    envs or methods it was not run in."""
+    if FAILS in verdicts:
+        return FAILS
+    return HOLDS if complete and verdicts and INCONCLUSIVE not in verdicts else INCONCLUSIVE
+
+
+def _percent(fraction: float) -> str:
+    """A gap closed to a tenth of a percent, rounded down: 0.2496 reads 24.9%, never the floor's
+    25% that the tables' whole percents round it to (the inner rounding keeps 0.29, stored as
+    0.28999..., at 29.0%)."""
+    return f"{np.floor(round(fraction * 1000, 6)) / 10:.1f}%"
 
 
 def _returns_evidence(row: pd.Series) -> str:
@@ -91,12 +103,13 @@ def _returns_claim(summary: pd.DataFrame, pairs: list[tuple[str, str, str, str]]
                      f"{_returns_evidence(summary.loc[(env, other)])}: {verdict} ({reason})")
     if not verdicts:
         return None
-    return _combined(verdicts), "; ".join(texts) + (f"; not run: {', '.join(missing)}" if missing else "")
+    return _combined(verdicts, not missing), "; ".join(texts) + (f"; not run: {', '.join(missing)}" if missing else "")
 
 
 def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[str, Mapping[str, str]]) -> pd.DataFrame:
     """Each of the paper's claims with a verdict (hpm.report.paper.CLAIMS): holds, does not hold,
-    inconclusive (_judge) or not run (a method or env the claim needs has no results).
+    inconclusive (_judge; also where the comparisons that ran hold but one the claim names did
+    not run) or not run (none of its comparisons has results).
     `returns`: returns_table(...); `ablations`: Figure 5's variants, hpm.pipeline.ablation_variants."""
     rows = []
     summary = tables.test_returns(returns).set_index(["env", "method"])
@@ -135,7 +148,7 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
                          f"{_interval(best, 'ari')}; {', '.join(reasons)}")
         partial = [f"{env} (no {', '.join(m for m in paper.TABLE3_METHODS if (env, m) not in split.index)})"
                    for env in envs if env not in complete]
-        add("hpm_clusters_best", _combined(verdicts),
+        add("hpm_clusters_best", _combined(verdicts, not partial),
             "; ".join(texts) + (f"; not run: {', '.join(partial)}" if partial else ""))
 
     # 4. k > 1 above k = 1 (pendulum); hpm is k = 3

@@ -112,8 +112,10 @@ def _draw_intervals(ax, x, means: np.ndarray, rows: pd.DataFrame, colour="black"
 
 
 def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
-    """Mean test return per env and method with 95% CIs over seeds; random actions and true_dynamics
-    as lines (the gap's two ends), and under each method the share of that gap it closes (IQM).
+    """Mean test return per env and method with 95% CIs over seeds; random actions' and
+    true_dynamics' mean returns as lines, on the bars' scale, and under each method the share it
+    closes of the gap between those two, which is measured between their IQMs over settings
+    (a non-physical setting can put true_dynamics' mean far above its IQM: the gap's top end).
     A method with one seed has no interval: its bar has no error bar and its label says so."""
     envs = list(dict.fromkeys(summary["env"]))
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.8), squeeze=False)
@@ -125,10 +127,11 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         low, high = _draw_intervals(ax, np.arange(len(methods)), means, part.loc[methods])
         random = summary[(summary["env"] == env) & (summary["method"] == catalog.RANDOM)]
         if len(random):
-            ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions")
+            ax.axhline(float(random["mean"].iloc[0]), color="grey", linestyle="--", label="random actions (mean)")
         clipped = _keep_learned_methods_readable(ax, methods, means, low, high, random["mean"].to_numpy())
         if "true_dynamics" in methods and not clipped:
-            ax.axhline(means[methods.index("true_dynamics")], color="tab:green", linestyle=":", label="true dynamics")
+            ax.axhline(means[methods.index("true_dynamics")], color="tab:green", linestyle=":",
+                       label="true dynamics (mean)")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
         gaps = part.loc[methods, "gap_closed"].to_numpy()
@@ -136,7 +139,8 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
         labels = [(m if m == "true_dynamics" or not np.isfinite(g) else f"{m}\n{g:.0%}")
                   + ("\n1 seed" if n == 1 else "") for m, g, n in zip(methods, gaps, seeds, strict=True)]
         ax.set_xticks(range(len(methods)), labels, rotation=45, ha="right", fontsize=7)
-        ax.set_title(env + (" (under each method: gap closed, IQM)" if np.isfinite(gaps).any() else ""), fontsize=9)
+        ax.set_title(env + (" (under each method: gap closed, between IQMs)" if np.isfinite(gaps).any() else ""),
+                     fontsize=9)
         ax.set_ylabel("mean test return")
     return save(fig, stem)
 

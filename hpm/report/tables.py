@@ -97,6 +97,12 @@ def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
     for (env, split), part in returns[returns["split"].isin(splits)].groupby(["env", "split"], sort=True):
         settings = pd.Index(sorted(part["setting"].unique()), name="setting")
         tables = {method: _seed_by_setting(runs, settings) for method, runs in part.groupby("method", sort=True)}
+        for method, per_seed in tables.items():
+            if per_seed.empty:  # not one seed to count: the settings disagree, not a seed that missed one
+                have = sorted(part.loc[part["method"] == method, "setting"].unique())
+                raise ValueError(f"returns of {method} in {env}/{split} cover the settings {', '.join(have)}, not "
+                                 f"{', '.join(s for s in settings if s not in have)}, which other methods' returns "
+                                 f"there have: returns of runs with different setting lists are not one table")
         ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
         gap = _gap_statistic(*ends) if gap_opens(*ends) else None
         for method, per_seed in tables.items():
