@@ -8,7 +8,7 @@ import os
 import sys
 
 from hpm import artifacts
-from hpm.settings import parse_setting_id
+from hpm.settings import SPLIT_FACTORS, parse_setting_id
 
 PRECISION_HELP = "the planner model's number format: auto, float32 or bfloat16 (config key 'planner.precision')"
 
@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     stages = parser.add_subparsers(dest="stage", required=True)
     collect = stages.add_parser("collect", help="random-action episodes in one setting")
     collect.add_argument("--env", required=True)
-    collect.add_argument("--split", required=True)
+    collect.add_argument("--split", required=True, choices=tuple(SPLIT_FACTORS))
     collect.add_argument("--setting", required=True, help="setting id, e.g. mass1.5_damping1.5")
     collect.add_argument("--episodes", type=int, required=True)
     collect.add_argument("--episode-length", type=int, required=True)

@@ -8,6 +8,7 @@ words the first violation as ``config key 'settings.factors.test': [] should be 
 from __future__ import annotations
 
 import functools
+import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -98,10 +99,20 @@ def check_method_options(kind: str, options: Mapping[str, Any]) -> None:
 
 # JSON Schema's "integer" takes 2.0, which the jobs' integer options (argparse, range, torch
 # shapes) then refuse mid-run: here an integer is an int (bool excluded, as JSON has it apart).
+# And a number is finite: YAML's .nan passes every minimum and maximum (each comparison is
+# false), and a NaN learning rate or CEM step size would only show as garbage results.
+def _is_integer(checker, instance) -> bool:
+    return isinstance(instance, int) and not isinstance(instance, bool)
+
+
+def _is_finite_number(checker, instance) -> bool:
+    return isinstance(instance, int | float) and not isinstance(instance, bool) and math.isfinite(instance)
+
+
 _Validator = jsonschema.validators.extend(
     jsonschema.Draft202012Validator,
-    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine(
-        "integer", lambda checker, instance: isinstance(instance, int) and not isinstance(instance, bool)))
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine_many(
+        {"integer": _is_integer, "number": _is_finite_number}))
 
 
 @functools.cache
@@ -129,6 +140,8 @@ def _describe(error: jsonschema.ValidationError) -> str:
         allowed = catalog.KINDS[kind].options
         return (f"config key '{_key(path + [option])}': kind {kind!r} has no option {option!r} "
                 f"(its options: {', '.join(allowed) or 'none'})")
+    if error.validator == "type" and isinstance(error.instance, float) and not math.isfinite(error.instance):
+        return f"config key '{_key(path)}': {error.instance} is not a finite number"
     hint = ""
     if error.validator == "type" and isinstance(error.instance, str) and _looks_numeric(error.instance):
         # YAML 1.1 reads 1e-3 (no dot in the mantissa) as text
@@ -150,6 +163,15 @@ def _check_relations(config: Mapping[str, Any]) -> None:
         if method not in config["method_table"]:
             raise ConfigError(f"invalid config: config key 'methods.{i}': method {method!r} is not in method_table "
                               f"(known: {', '.join(config['method_table'])})")
+        # The report finds the gap's ends and the paper's methods by their entries' names.
+        if method == catalog.RANDOM:
+            raise ConfigError(f"invalid config: config key 'methods.{i}': {method!r} names the random-action returns "
+                              f"that every run set's report places methods against; give the entry another name")
+        kind = config["method_table"][method]["kind"]
+        if method in catalog.KINDS and kind != method:
+            raise ConfigError(f"invalid config: config key 'method_table.{method}.kind': {kind!r}, but the report "
+                              f"reads the entry named {method!r} as the {method} method (the gap's ends, the "
+                              f"paper's comparisons); give a {kind} variant another name")
         # strict, so that a typo cannot quietly run a method for fewer seeds than meant
         outside = [seed for seed in config["method_table"][method].get("seeds", []) if seed not in config["seeds"]]
         if outside:
@@ -263,7 +285,10 @@ def load_config(*paths: str | Path) -> dict[str, Any]:
     merged: dict[str, Any] = {}
     for path in paths:
         with open(path) as handle:
-            _deep_merge(merged, yaml.safe_load(handle) or {})
+            loaded = yaml.safe_load(handle) or {}
+        if not isinstance(loaded, Mapping):
+            raise ConfigError(f"invalid config: {path}: holds a {type(loaded).__name__}, not a mapping of config keys")
+        _deep_merge(merged, loaded)
     validate_config(merged)
     return merged
 

@@ -14,13 +14,15 @@ import torch
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+def atomic_path(path: str | os.PathLike, shared: bool = False) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds.
 
     The temporary name (hidden: `.<stem>.<random>.tmp<suffix>`) keeps the final suffix (numpy
-    and pandas pick formats by suffix); a complete write removes what a killed one left. The
-    file gets the mode any new file gets under the user's umask (mkstemp's is 0600, which
-    would survive the rename and hide results from the rest of a group on a shared cluster).
+    and pandas pick formats by suffix); a complete write removes what a killed one left, unless
+    `shared`: a file that several processes may write at once (a cache of the same content),
+    whose other temporaries may be theirs, still being written. The file gets the mode any new
+    file gets under the user's umask (mkstemp's is 0600, which would survive the rename and hide
+    results from the rest of a group on a shared cluster).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -31,7 +33,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp_path
         os.chmod(tmp_path, 0o666 & ~_umask())
         os.replace(tmp_path, path)
-        _remove_stale_temporaries(path)
+        if not shared:
+            _remove_stale_temporaries(path)
     finally:
         if tmp_path.exists():
             tmp_path.unlink()

@@ -114,6 +114,14 @@ def set_key(config, dotted, value):
         ("settings.factors.test", [0.5, 0.5000001], "settings.factors.test", "both get the id 'mass0.5_length0.5'"),
         ("settings.factors.test", [0.00001], "settings.factors.test", "a data file's name cannot hold"),
         ("methods", ["true_dynamics"], "methods", "no run learns a model"),
+        # YAML's .nan and .inf pass every bound (each comparison with NaN is false)
+        ("training.learning_rate", float("nan"), "training.learning_rate", "nan is not a finite number"),
+        ("planner.alpha", float("inf"), "planner.alpha", "inf is not a finite number"),
+        ("method_table.hpm", {"kind": "hpm", "beta": float("nan")}, "method_table.hpm.beta",
+         "nan is not a finite number"),
+        # the report reads these entries by name: the gap's ends and the paper's methods
+        ("method_table.cadm", {"kind": "tmcl"}, "method_table.cadm.kind", "the report reads the entry named 'cadm'"),
+        ("method_table.true_dynamics", {"kind": "hpm"}, "method_table.true_dynamics.kind", "give a hpm variant"),
     ],
 )
 def test_bad_config_names_the_key(config, key, value, named, fragment):
@@ -132,6 +140,21 @@ def test_tmcls_default_warm_up_is_named_where_it_would_cover_every_fit(config):
         validate_config(short)
     short["methods"].remove("tmcl")  # a T-MCL entry that does not run is not checked
     validate_config(short)
+
+
+def test_a_method_named_random_is_refused(config):
+    bad = copy.deepcopy(config)
+    bad["method_table"]["random"] = {"kind": "hpm"}
+    bad["methods"].append("random")
+    with pytest.raises(ConfigError, match=r"config key 'methods.\d+': 'random' names the random-action returns"):
+        validate_config(bad)
+
+
+def test_a_preset_that_is_not_a_mapping_is_named(repo, tmp_path):
+    overlay = tmp_path / "list.yaml"
+    overlay.write_text("- seeds\n")
+    with pytest.raises(ConfigError, match=f"{overlay}: holds a list, not a mapping of config keys"):
+        load_config(repo / "config.yaml", overlay)
 
 
 def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):

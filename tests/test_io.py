@@ -52,3 +52,21 @@ def test_a_complete_write_leaves_another_jobs_temporary_of_a_longer_name(tmp_pat
             shorter.write_bytes(b"done")
         assert longer.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mass1.25.npz", "mass1.npz"]
+
+
+def test_two_writers_of_a_shared_file_at_once_both_finish(tmp_path):
+    """A cache any job may fill (the MuJoCo model file without its deprecated attribute): two jobs
+    that find it missing write it at once, and the first to finish must not remove the second's
+    temporary, as a complete write of a one-writer artifact does."""
+    target = tmp_path / "model.xml"
+    with atomic_path(target, shared=True) as second:
+        second.write_text("<mujoco/>")
+        with atomic_path(target, shared=True) as first:
+            first.write_text("<mujoco/>")
+        assert second.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["model.xml"] and target.read_text() == "<mujoco/>"
+    with pytest.raises(FileNotFoundError):  # what a one-writer artifact's cleanup does to such a second writer
+        with atomic_path(target) as second:
+            second.write_text("<mujoco/>")
+            with atomic_path(target) as first:
+                first.write_text("<mujoco/>")

@@ -40,7 +40,8 @@ def _without_total_mass(name: str, total_mass: float) -> str:
     which MuJoCo deprecates (and says so on every compile): the caller applies the total mass to
     the compiled model instead (mj_setTotalmass, then mj_setConst), which gives the same masses
     and inertias bit for bit. The copy sits in the temporary folder under the stock file's
-    digest, written atomically, so concurrent jobs share it."""
+    digest, written atomically, so concurrent jobs share it (and two that write it at once each
+    rename their own copy: `shared` keeps either from removing the other's temporary)."""
     text = _stock_model_file(name).read_text()
     attribute = f' settotalmass="{total_mass:g}"'
     if text.count(attribute) != 1:
@@ -48,7 +49,7 @@ def _without_total_mass(name: str, total_mass: float) -> str:
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     path = Path(tempfile.gettempdir(), f"hpm-{Path(name).stem}-{digest}.xml")
     if not path.exists():
-        with atomic_path(path) as tmp:
+        with atomic_path(path, shared=True) as tmp:
             Path(tmp).write_text(text.replace(attribute, ""))
     return str(path)
 
