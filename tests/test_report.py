@@ -501,6 +501,26 @@ def test_returns_figure_draws_intervals_only_where_seeds_give_one(monkeypatch, t
     plt.close(drawn[0])
 
 
+def test_a_figure_without_rows_says_why_instead_of_failing(monkeypatch, tmp_path):
+    """A run set with returns in the training settings only (evaluation.return_splits: [heldout]),
+    or with no prediction errors or logs, still gets every figure, each saying what it lacks."""
+    drawn = []
+    monkeypatch.setattr(figures, "save", lambda fig, stem: drawn.append(fig) or [])
+    no_test = tables.test_returns(tables.returns_table(learned_returns().assign(split="heldout")))
+    no_prediction = tables.prediction_table(pd.DataFrame(columns=["env", "method", "seed", "split", "horizon",
+                                                                  "mse_normalized"]))
+    assert no_test.empty and no_prediction.empty
+    figures.returns_figure(no_test, tmp_path / "returns")
+    figures.prediction_figure(no_prediction, tmp_path / "prediction")
+    figures.learning_curves_figure(pd.DataFrame(), tmp_path / "learning_curves")
+    said = [[t.get_text() for t in fig.axes[0].texts] for fig in drawn]
+    assert said == [["no returns in the test settings\n(evaluation.return_splits)"],
+                    ["no prediction errors\n(no run learns a model)"], ["no training logs"]]
+    import matplotlib.pyplot as plt
+    for fig in drawn:
+        plt.close(fig)
+
+
 @pytest.mark.parametrize("true_dynamics_mean, clipped", [(5000.0, True), (150.0, False)])
 def test_returns_figure_keeps_the_learned_methods_readable(true_dynamics_mean, clipped):
     import matplotlib.pyplot as plt

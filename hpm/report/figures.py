@@ -56,6 +56,14 @@ def _empty(ax, text):
     ax.set_xticks([]), ax.set_yticks([])
 
 
+def _nothing_to_draw(stem: Path, text: str) -> list[Path]:
+    """A figure that says why it is empty (a run set with no rows for it), in place of one
+    subplot per env of none."""
+    fig, ax = plt.subplots(figsize=(4.5, 3.5))
+    _empty(ax, text)
+    return save(fig, stem)
+
+
 def pca_figure(pca: pd.DataFrame, env: str, stem: Path) -> list[Path]:
     """The paper's Figure 3 for one env: a column per method (TMCL, CaDM, RIA, HPM), the
     held-out episodes of the training settings in the first row and the test settings in
@@ -118,6 +126,8 @@ def returns_figure(summary: pd.DataFrame, stem: Path) -> list[Path]:
     (a non-physical setting can put true_dynamics' mean far above its IQM: the gap's top end).
     A method with one seed has no interval: its bar has no error bar and its label says so."""
     envs = list(dict.fromkeys(summary["env"]))
+    if not envs:
+        return _nothing_to_draw(stem, "no returns in the test settings\n(evaluation.return_splits)")
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.8), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
         part = summary[(summary["env"] == env) & (summary["method"] != catalog.RANDOM)].set_index("method")
@@ -218,6 +228,8 @@ def ablation_figure(summary: pd.DataFrame, stem: Path, ablations: Mapping[str, M
 def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
     """Normalised MSE against the open-loop horizon, per method: training settings solid, test dashed."""
     envs = list(dict.fromkeys(prediction["env"]))
+    if not envs:
+        return _nothing_to_draw(stem, "no prediction errors\n(no run learns a model)")
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
         part = prediction[prediction["env"] == env]
@@ -239,7 +251,9 @@ def prediction_figure(prediction: pd.DataFrame, stem: Path) -> list[Path]:
 
 def learning_curves_figure(logs: pd.DataFrame, stem: Path) -> list[Path]:
     """Mean training return (MPC episodes in training settings) per iteration, mean over seeds."""
-    envs = list(dict.fromkeys(logs["env"]))
+    envs = list(dict.fromkeys(logs["env"])) if "env" in logs else []
+    if not envs:
+        return _nothing_to_draw(stem, "no training logs")
     fig, axes = plt.subplots(1, len(envs), figsize=(4.5 * len(envs), 3.5), squeeze=False)
     for ax, env in zip(axes[0], envs, strict=True):
         part = logs[(logs["env"] == env) & logs["train_return"].notna()]
