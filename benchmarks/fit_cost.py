@@ -18,8 +18,9 @@ float32 2048^2 matmul on the same threads in the same run (planner_throughput.ma
 faster of torch's and oneDNN's, both printed). `--matmul blas onednn` times every method with
 each float32 kernel (hpm.matmul), their rounds interleaved.
 Beside them, per method, the ceiling its dynamics MLP sets: the matmuls of one step of that MLP
-alone (forward, weight gradients, and input gradients but the first layer's; torch's bmm at the
-batch's rows per member, nothing else), their rate, and the step's rate as a fraction of it. That
+alone (forward, weight gradients, and input gradients but the first layer's, at the batch's rows
+per member, nothing else; in the kernel of the row: torch's bmm, or oneDNN's linear member by
+member as hpm.matmul calls it), their rate, and the step's rate as a fraction of it. That
 ceiling is the whole step's for vanilla, oracle, TMCL and CaDM; RIA's and HPM's relational
 passes run at other row counts.
 A line after the table times torch's SiLU and its backward per element at one hidden layer's
@@ -119,7 +120,8 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
         optimizer = loop.make_optimizer(world, config)
         flops = fit_step_flops(world, optimizer, data, config, np.random.default_rng(0))  # and the warm-up epoch
         fits[backend] = (world, optimizer)
-    ceiling = mlp_matmul_rate([layer.weight for layer in world.dynamics.net.layers], sampler.rows_per_member)
+    weights = [layer.weight for layer in world.dynamics.net.layers]
+    ceilings = {backend: mlp_matmul_rate(weights, sampler.rows_per_member, backend) for backend in backends}
     for round_ in range(args.rounds):
         for backend, (world, optimizer) in fits.items():
             hpm_matmul.set_backend(backend)
@@ -130,7 +132,7 @@ def time_method(args, paper, files, method: str, backends: list[str], reference:
     for backend, seconds in fastest.items():
         per_step = seconds / (sampler.steps_per_epoch * args.fit_epochs)
         fit_seconds = per_step * steps_per_epoch * args.epochs * args.iterations
-        rate = flops / per_step
+        rate, ceiling = flops / per_step, ceilings[backend]
         print(f"{method:>8} {backend:>7} {per_step:>8.3f} {steps_per_epoch:>12} {per_step * steps_per_epoch:>8.1f} "
               f"{fit_seconds:>8.0f} {flops / 1e9:>11.3f} {rate / 1e9:>8.1f} {rate / reference:>9.0%} "
               f"{ceiling / 1e9:>16.1f} {rate / ceiling:>10.0%}")
@@ -148,11 +150,14 @@ def silu_seconds_per_element(members: int, rows: int, width: int) -> tuple[float
     return forward / pre_activation.numel(), backward / pre_activation.numel()
 
 
-def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, calls: int = 20, rounds: int = 5) -> float:
+def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, backend: str = "blas", calls: int = 20,
+                    rounds: int = 5) -> float:
     """FLOP rate of the matmuls one fit step runs through an ensemble MLP with these layer
     weights (E, in, out), at `rows` per member, and nothing else: each layer's forward product
     and weight gradient, and the input gradient of every layer but the first (the model's inputs
-    need none). The fastest of `rounds` averages over `calls` (model_layers.seconds_per_call)."""
+    need none), in `backend`'s kernel as the fit calls it (hpm.matmul: torch's bmm, or oneDNN's
+    linear member by member, its transposed operands included). The fastest of `rounds` averages
+    over `calls` (model_layers.seconds_per_call)."""
     generator = torch.Generator().manual_seed(0)
     members = weights[0].shape[0]
     weights = [w.detach() for w in weights]
@@ -161,7 +166,7 @@ def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, calls: int = 20, rou
     layer_flops = [2 * members * rows * w.shape[1] * w.shape[2] for w in weights]
     flops = 2 * sum(layer_flops) + sum(layer_flops[1:])
 
-    def one_step() -> None:
+    def bmm_step() -> None:
         for x, w in zip(inputs, weights, strict=True):
             torch.bmm(x, w)
         for x, grad in zip(inputs, output_grads, strict=True):
@@ -169,7 +174,16 @@ def mlp_matmul_rate(weights: list[torch.Tensor], rows: int, calls: int = 20, rou
         for w, grad in zip(weights[1:], output_grads[1:], strict=True):
             torch.bmm(grad, w.transpose(1, 2))
 
-    return flops / seconds_per_call(one_step, calls, rounds)
+    def onednn_step() -> None:
+        for e in range(members):
+            for x, w in zip(inputs, weights, strict=True):
+                hpm_matmul.onednn_linear(x[e], w[e].t())
+            for x, grad in zip(inputs, output_grads, strict=True):
+                hpm_matmul.onednn_linear(x[e].t(), grad[e].t())
+            for w, grad in zip(weights[1:], output_grads[1:], strict=True):
+                hpm_matmul.onednn_linear(grad[e], w[e])
+
+    return flops / seconds_per_call(onednn_step if backend == "onednn" else bmm_step, calls, rounds)
 
 
 if __name__ == "__main__":

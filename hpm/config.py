@@ -280,15 +280,51 @@ def planner_of(config: Mapping[str, Any], env: str | None) -> dict[str, Any]:
     return {**planner, **(overrides.get(env, {}) if env is not None else {})}
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml's safe loader, refusing a mapping that holds a key twice (PyYAML keeps the last one
+    silently, so an overlay with `seeds:` twice would run the second list alone)."""
+
+
+def _unique_key_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        line = key_node.start_mark.line + 1
+        if key in seen:
+            raise ConfigError(f"line {line}: key {key!r} again (first at line {seen[key]}); YAML would keep only "
+                              f"the last")
+        seen[key] = line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_key_mapping)
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """A config file's keys (empty for an empty file); one that is not a mapping of keys, or that
+    holds a key twice in a mapping, is an error naming the file."""
+    try:
+        with open(path) as handle:
+            loaded = yaml.load(handle, Loader=_UniqueKeyLoader) or {}
+    except ConfigError as error:
+        raise ConfigError(f"invalid config: {path}: {error}") from None
+    if not isinstance(loaded, Mapping):
+        raise ConfigError(f"invalid config: {path}: holds a {type(loaded).__name__}, not a mapping of config keys")
+    return loaded
+
+
+def check_config_files(paths) -> None:
+    """What Snakemake's own reading of its config files lets through (a key twice), checked for
+    each of them (workflow.configfiles) before the merged config is validated."""
+    for path in paths:
+        read_config_file(path)
+
+
 def load_config(*paths: str | Path) -> dict[str, Any]:
     """config.yaml and overlays deep-merged in order (as snakemake --configfile does), validated."""
     merged: dict[str, Any] = {}
     for path in paths:
-        with open(path) as handle:
-            loaded = yaml.safe_load(handle) or {}
-        if not isinstance(loaded, Mapping):
-            raise ConfigError(f"invalid config: {path}: holds a {type(loaded).__name__}, not a mapping of config keys")
-        _deep_merge(merged, loaded)
+        _deep_merge(merged, read_config_file(path))
     validate_config(merged)
     return merged
 

@@ -157,6 +157,17 @@ def test_a_preset_that_is_not_a_mapping_is_named(repo, tmp_path):
         load_config(repo / "config.yaml", overlay)
 
 
+def test_a_key_given_twice_in_a_config_file_is_named(repo, tmp_path):
+    """YAML keeps the last of two equal keys without a word: an overlay with `horizon` twice would
+    run the second value alone."""
+    overlay = tmp_path / "twice.yaml"
+    overlay.write_text("seeds: [0]\nplanner:\n  horizon: 5\n  horizon: 10\n")
+    with pytest.raises(ConfigError, match=f"{overlay}: line 4: key 'horizon' again \\(first at line 3\\)"):
+        load_config(repo / "config.yaml", overlay)
+    overlay.write_text("seeds: [0]\nplanner:\n  horizon: 5\n")
+    assert load_config(repo / "config.yaml", overlay)["planner"]["horizon"] == 5
+
+
 def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):
     overlay = tmp_path / "typo.yaml"
     overlay.write_text(yaml.safe_dump({"collect": {"episodes_per_settings": {"train": 1}}}))
@@ -387,6 +398,26 @@ def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_8_seeds_at_the_pen
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
     _assert_same_train_fingerprints(config, baselines, [("pendulum", method, seed)
                                                         for method in methods for seed in (0, 1, 2)])
+
+
+def test_the_figure5_pendulum_8_seeds_slice_extends_k1_and_euclidean_to_the_hpm_ria_slices_8_seeds(repo):
+    """k = 1 and Euclidean HPM on pendulum at seeds 0-7 beside HPM and true_dynamics: their first three
+    seeds the figure5-pendulum slice's runs, HPM's and true_dynamics' eight those of the hpm-ria slice
+    (which this slice's directory starts from)."""
+    from hpm import pipeline
+
+    config = _figure4(repo, "runs/figure5-pendulum-8-seeds/slice.yaml")
+    methods = ("hpm", "hpm_euclidean", "hpm_k1", "true_dynamics")
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(8)]
+    variants = pipeline.ablation_variants(config)
+    assert variants["top_k"] == {"1": "hpm_k1", "3": "hpm"}
+    assert variants["similarity"] == {"cde": "hpm", "euclidean": "hpm_euclidean"}
+    figure5 = _figure4(repo, "runs/figure5-pendulum/slice.yaml")
+    _assert_same_train_fingerprints(config, figure5, [("pendulum", method, seed)
+                                                      for method in ("hpm_k1", "hpm_euclidean") for seed in (0, 1, 2)])
+    hpm_ria = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
+    _assert_same_train_fingerprints(config, hpm_ria, [("pendulum", method, seed)
+                                                      for method in ("hpm", "true_dynamics") for seed in range(8)])
 
 
 def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant_at_the_presets_model(repo):

@@ -148,6 +148,12 @@ def test_invalid_config_fails_before_any_job(tmp_path):
     assert result.returncode != 0
     assert "config key 'envs.1'" in result.stdout + result.stderr
     assert not (tmp_path / "results").exists()
+    twice = tmp_path / "twice.yaml"  # Snakemake's own reading keeps the last of two equal keys
+    twice.write_text("seeds: [0]\nseeds: [1]\n")
+    result = snakemake(tmp_path, "-j1", "all", check=False, configfiles=(SMOKE, twice))
+    assert result.returncode != 0
+    assert f"{twice}: line 2: key 'seeds' again (first at line 1)" in result.stdout + result.stderr
+    assert not (tmp_path / "results").exists()
 
 
 def test_smoke_run_reports_every_table_and_figure(smoke_run):

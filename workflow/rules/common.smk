@@ -6,10 +6,11 @@ import sys
 
 from hpm import artifacts
 from hpm.catalog import ENV_NAMES, METHOD_NAME_PATTERN
-from hpm.config import validate_config
+from hpm.config import check_config_files, validate_config
 from hpm.settings import SETTING_ID_PATTERN
 import hpm.pipeline as pipeline
 
+check_config_files(workflow.configfiles)
 validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
 
 # Rules call the `hpm` command (hpm.cli) installed beside the interpreter running Snakemake, so jobs
