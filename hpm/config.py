@@ -106,7 +106,9 @@ def _is_integer(checker, instance) -> bool:
 
 
 def _is_finite_number(checker, instance) -> bool:
-    return isinstance(instance, int | float) and not isinstance(instance, bool) and math.isfinite(instance)
+    if isinstance(instance, bool):
+        return False
+    return isinstance(instance, int) or (isinstance(instance, float) and math.isfinite(instance))
 
 
 _Validator = jsonschema.validators.extend(
@@ -288,6 +290,8 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 def _unique_key_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
     seen: dict[Any, int] = {}
     for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *anchor`: its keys may be overridden here
+            continue
         key = loader.construct_object(key_node, deep=True)
         line = key_node.start_mark.line + 1
         if key in seen:
@@ -305,9 +309,11 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     holds a key twice in a mapping, is an error naming the file."""
     try:
         with open(path) as handle:
-            loaded = yaml.load(handle, Loader=_UniqueKeyLoader) or {}
+            loaded = yaml.load(handle, Loader=_UniqueKeyLoader)
     except ConfigError as error:
         raise ConfigError(f"invalid config: {path}: {error}") from None
+    if loaded is None:  # an empty file
+        return {}
     if not isinstance(loaded, Mapping):
         raise ConfigError(f"invalid config: {path}: holds a {type(loaded).__name__}, not a mapping of config keys")
     return loaded

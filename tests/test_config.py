@@ -117,6 +117,7 @@ def set_key(config, dotted, value):
         # YAML's .nan and .inf pass every bound (each comparison with NaN is false)
         ("training.learning_rate", float("nan"), "training.learning_rate", "nan is not a finite number"),
         ("planner.alpha", float("inf"), "planner.alpha", "inf is not a finite number"),
+        ("planner.keep_elites", 10**400, "planner.keep_elites", "greater than the maximum"),  # not an OverflowError
         ("method_table.hpm", {"kind": "hpm", "beta": float("nan")}, "method_table.hpm.beta",
          "nan is not a finite number"),
         # the report reads these entries by name: the gap's ends and the paper's methods
@@ -155,6 +156,11 @@ def test_a_preset_that_is_not_a_mapping_is_named(repo, tmp_path):
     overlay.write_text("- seeds\n")
     with pytest.raises(ConfigError, match=f"{overlay}: holds a list, not a mapping of config keys"):
         load_config(repo / "config.yaml", overlay)
+    overlay.write_text("[]\n")  # an empty list is not an empty file
+    with pytest.raises(ConfigError, match=f"{overlay}: holds a list"):
+        load_config(repo / "config.yaml", overlay)
+    overlay.write_text("")
+    assert load_config(repo / "config.yaml", overlay) == load_config(repo / "config.yaml")
 
 
 def test_a_key_given_twice_in_a_config_file_is_named(repo, tmp_path):
@@ -166,6 +172,11 @@ def test_a_key_given_twice_in_a_config_file_is_named(repo, tmp_path):
         load_config(repo / "config.yaml", overlay)
     overlay.write_text("seeds: [0]\nplanner:\n  horizon: 5\n")
     assert load_config(repo / "config.yaml", overlay)["planner"]["horizon"] == 5
+    # a merge key is not a key given twice, and the key after it overrides the merged one, as in YAML
+    overlay.write_text("method_table:\n  hpm_a: &entry {kind: hpm, beta: 0.3}\n  hpm_b:\n    <<: *entry\n"
+                       "    beta: 0.5\n")
+    table = load_config(repo / "config.yaml", overlay)["method_table"]
+    assert table["hpm_a"] == {"kind": "hpm", "beta": 0.3} and table["hpm_b"] == {"kind": "hpm", "beta": 0.5}
 
 
 def test_preset_overlaying_an_unknown_key_is_refused(repo, tmp_path):

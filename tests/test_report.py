@@ -154,6 +154,10 @@ def test_claim_verdicts_need_apart_intervals_three_seeds_and_agents_that_learned
     assert verdicts["k_above_1_beats_k1"] == "inconclusive"
     assert "not run: pendulum k=2 vs k=1, pendulum k=4 vs k=1, pendulum k=5 vs k=1" in claims.loc[
         "k_above_1_beats_k1", "evidence"]
+    k1_and_k3 = {"top_k": {"1": "hpm_k1", "3": "hpm"}, "similarity": ABLATIONS["similarity"]}  # a config without
+    claim = judged_claims(tables.returns_table(learned_returns()), tables.clustering_table(three_seed_scores()),
+                          k1_and_k3).set_index("claim").loc["k_above_1_beats_k1"]  # k = 2, 4, 5: Figure 5's k still
+    assert claim["verdict"] == "inconclusive" and "not run: pendulum k=2 vs k=1" in claim["evidence"]
     returns = learned_returns()
     halfcheetah = returns[(returns["env"] == "halfcheetah") & ~returns["method"].str.startswith("hpm_")]
     variants = returns[(returns["env"] == "pendulum") & (returns["method"] == "hpm")]
@@ -237,6 +241,9 @@ def test_a_method_below_the_learning_floor_makes_the_claim_inconclusive():
     returns.loc[ria, "return"] = 199.6  # 24.96% of the gap: the tables' whole percent shows 25%, the floor's
     evidence = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns", "evidence"]
     assert "ria did not learn the task: closes 24.9% of the gap, under 25%" in evidence
+    returns.loc[ria, "return"] = 199.9999999  # a hair under the floor reads under it too
+    evidence = verdicts_of(returns, three_seed_scores()).loc["hpm_beats_ria_returns", "evidence"]
+    assert "ria did not learn the task: closes 24.9% of the gap, under 25%" in evidence
     no_references = returns[~returns["method"].isin(["random", "true_dynamics"])]
     claims = verdicts_of(no_references, three_seed_scores())
     assert claims.loc["hpm_beats_ria_returns", "verdict"] == "inconclusive"
@@ -292,11 +299,17 @@ def test_a_seed_that_missed_a_setting_is_not_counted():
     assert "ria ran 2 seed(s), fewer than 3" in claims.loc["hpm_beats_ria_returns", "evidence"]
     missing_setting = returns[~((returns["method"] == "ria") & (returns["setting"] == "b"))]
     # no seed of ria has both settings: not a seed that missed one but tables of different settings
-    with pytest.raises(ValueError, match="returns of ria in halfcheetah/test cover the settings a, not b"):
+    with pytest.raises(ValueError, match=r"returns of ria in halfcheetah/test: no seed has returns in every setting "
+                                         r"there \(a, b\): seed 0 lacks b; seed 1 lacks b; seed 2 lacks b"):
         tables.returns_table(missing_setting)
     stray = returns_rows("halfcheetah", "random", {0: {"c": -50}})  # one stray setting would drop every method
-    with pytest.raises(ValueError, match="returns of hpm in halfcheetah/test cover the settings a, b, not c"):
+    with pytest.raises(ValueError, match=r"returns of hpm in halfcheetah/test: .*\(a, b, c\): seed 0 lacks c"):
         tables.returns_table(pd.concat([returns, pd.DataFrame(stray)]))
+    ria = (returns["env"] == "halfcheetah") & (returns["method"] == "ria")
+    crossed = returns[~(ria & (((returns["seed"] == 0) & (returns["setting"] == "b"))
+                               | ((returns["seed"] > 0) & (returns["setting"] == "a"))))]
+    with pytest.raises(ValueError, match="seed 0 lacks b; seed 1 lacks a; seed 2 lacks a"):  # together they cover both
+        tables.returns_table(crossed)
 
 
 def test_a_seed_scored_twice_counts_once_in_the_clustering_table():

@@ -51,7 +51,7 @@ def _judge(better: pd.Series, other: pd.Series, metric: str, learned: bool,
             if not np.isfinite(row["gap_closed"]):
                 return INCONCLUSIVE, "learning not checked: " + no_gap.format(method=row.name[-1])
             if row["gap_closed"] < LEARNING_FLOOR:
-                gap = _percent(row["gap_closed"])
+                gap = _percent(row["gap_closed"], below=LEARNING_FLOOR)
                 return INCONCLUSIVE, (f"{row.name[-1]} did not learn the task: closes {gap} of the gap, "
                                       f"under {LEARNING_FLOOR:.0%}")
     (b, b_low, b_high), (o, o_low, o_high) = _bounds(better, metric), _bounds(other, metric)
@@ -73,11 +73,12 @@ def _combined(verdicts: list[str], complete: bool = True) -> str:
     return HOLDS if complete and verdicts and INCONCLUSIVE not in verdicts else INCONCLUSIVE
 
 
-def _percent(fraction: float) -> str:
-    """A gap closed to a tenth of a percent, rounded down: 0.2496 reads 24.9%, never the floor's
-    25% that the tables' whole percents round it to (the inner rounding keeps 0.29, stored as
-    0.28999..., at 29.0%)."""
-    return f"{np.floor(round(fraction * 1000, 6)) / 10:.1f}%"
+def _percent(fraction: float, below: float) -> str:
+    """A gap closed under `below`, to a tenth of a percent, rounded down: 0.2496 reads 24.9%, never
+    the floor's 25% that the tables' whole percents round it to (the inner rounding keeps 0.29,
+    stored as 0.28999..., at 29.0%; what still reads as `below` reads a tenth under it)."""
+    tenths = min(np.floor(round(fraction * 1000, 6)), round(below * 1000) - 1)
+    return f"{tenths / 10 + 0.0:.1f}%"  # + 0.0: no "-0.0%"
 
 
 def _returns_evidence(row: pd.Series) -> str:
@@ -151,10 +152,12 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
         add("hpm_clusters_best", _combined(verdicts, not partial),
             "; ".join(texts) + (f"; not run: {', '.join(partial)}" if partial else ""))
 
-    # 4. k > 1 above k = 1 (pendulum); hpm is k = 3
+    # 4. k > 1 above k = 1 (pendulum), for each k of Figure 5 (hpm is k = 3); a k without a variant
+    # in this config is a comparison not run
     k_methods = {int(k): name for k, name in ablations["top_k"].items()}
-    pairs = [(env, f"k={k} vs k=1", k_methods[k], k_methods[1]) for env in paper.CLAIM_ENVS["k_above_1_beats_k1"]
-             for k in sorted(k_methods) if k > 1 and 1 in k_methods]
+    pairs = [(env, f"k={k} vs k=1", k_methods.get(k, f"hpm with k = {k}"), k_methods[1])
+             for env in paper.CLAIM_ENVS["k_above_1_beats_k1"] for k in paper.FIGURE5_TOP_K
+             if k > 1 and 1 in k_methods]
     result = _returns_claim(summary, pairs)
     add("k_above_1_beats_k1", *(result or (NOT_RUN, "pendulum needs hpm with k = 1 and at least one k > 1")))
 

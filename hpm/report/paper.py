@@ -41,6 +41,9 @@ CLAIMS = {
     "cde_beats_euclidean": "CDE similarity gives higher test returns than Euclidean, pendulum and halfcheetah "
                            "(Figure 5)",
 }
+# The values of k (trajectory prototypes per environment prototype) Figure 5 compares; "every
+# k > 1" is each of the others against k = 1.
+FIGURE5_TOP_K = (1, 2, 3, 4, 5)
 # The methods a returns claim sets against each other (better, other), in the paper's words above.
 CLAIM_METHODS = {"hpm_beats_ria_returns": ("hpm", "ria")}
 # The envs each claim is judged in (the paper's words above).

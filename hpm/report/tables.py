@@ -99,10 +99,12 @@ def returns_table(returns: pd.DataFrame) -> pd.DataFrame:
         tables = {method: _seed_by_setting(runs, settings) for method, runs in part.groupby("method", sort=True)}
         for method, per_seed in tables.items():
             if per_seed.empty:  # not one seed to count: the settings disagree, not a seed that missed one
-                have = sorted(part.loc[part["method"] == method, "setting"].unique())
-                raise ValueError(f"returns of {method} in {env}/{split} cover the settings {', '.join(have)}, not "
-                                 f"{', '.join(s for s in settings if s not in have)}, which other methods' returns "
-                                 f"there have: returns of runs with different setting lists are not one table")
+                runs = part[part["method"] == method]
+                lacking = "; ".join(f"seed {seed} lacks {', '.join(settings.difference(rows['setting']))}"
+                                    for seed, rows in runs.groupby("seed", sort=True))
+                raise ValueError(f"returns of {method} in {env}/{split}: no seed has returns in every setting there "
+                                 f"({', '.join(settings)}): {lacking}; returns of runs with different setting lists "
+                                 f"are not one table")
         ends = [iqm(tables[m].mean(axis=0)) if m in tables else np.nan for m in GAP_ENDS]
         gap = _gap_statistic(*ends) if gap_opens(*ends) else None
         for method, per_seed in tables.items():
