@@ -328,6 +328,9 @@ def test_an_env_without_every_method_is_named_in_the_clustering_evidence():
     assert claim["verdict"] == "inconclusive"  # holds where all four ran, halfcheetah lacks two
     assert "holds against ria (the intervals are apart)" in claim["evidence"]
     assert claim["evidence"].endswith("not run: halfcheetah (no tmcl, cadm)")
+    oracle_only = scores[scores["method"] == "hpm"].assign(env="ant", method="oracle")  # none of the four
+    claim = verdicts_of(learned_returns(), pd.concat([scores, oracle_only])).loc["hpm_clusters_best"]
+    assert claim["verdict"] == "holds" and "ant" not in claim["evidence"]
 
 
 def test_a_gap_that_does_not_open_is_named_as_such():

@@ -147,8 +147,11 @@ def claims(returns: pd.DataFrame, clustering: pd.DataFrame, ablations: Mapping[s
                               for b, (verdict, reason) in zip(baselines, judged, strict=True)})
             texts.append(f"{env}: ARI hpm {_interval(hpm, 'ari')}, best baseline {best.name[1]} "
                          f"{_interval(best, 'ari')}; {', '.join(reasons)}")
+        # an env with some of the four but not all is a comparison not run; one with none of them
+        # (vanilla's or oracle's z alone) is not part of the claim
         partial = [f"{env} (no {', '.join(m for m in paper.TABLE3_METHODS if (env, m) not in split.index)})"
-                   for env in envs if env not in complete]
+                   for env in envs if env not in complete
+                   and any((env, m) in split.index for m in paper.TABLE3_METHODS)]
         add("hpm_clusters_best", _combined(verdicts, not partial),
             "; ".join(texts) + (f"; not run: {', '.join(partial)}" if partial else ""))
 
