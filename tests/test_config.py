@@ -411,21 +411,21 @@ def test_the_figure4_pendulum_hpm_ria_slice_runs_the_pair_for_8_seeds_at_the_pen
                                                         for method in methods for seed in (0, 1, 2)])
 
 
-def test_the_figure5_pendulum_8_seeds_slice_extends_k1_and_euclidean_to_the_hpm_ria_slices_8_seeds(repo):
-    """k = 1 and Euclidean HPM on pendulum at seeds 0-7 beside HPM and true_dynamics: their first three
-    seeds the figure5-pendulum slice's runs, HPM's and true_dynamics' eight those of the hpm-ria slice
-    (which this slice's directory starts from)."""
+def test_the_figure5_pendulum_8_seeds_slice_extends_figure5_to_the_hpm_ria_slices_8_seeds(repo):
+    """Figure 5's HPM variants (k = 1, 2, 4, 5 and Euclidean) on pendulum at seeds 0-7 beside HPM and
+    true_dynamics: their first three seeds the figure5-pendulum slice's runs, HPM's and true_dynamics'
+    eight those of the hpm-ria slice (which this slice's directory starts from)."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure5-pendulum-8-seeds/slice.yaml")
-    methods = ("hpm", "hpm_euclidean", "hpm_k1", "true_dynamics")
+    methods = ("hpm", "hpm_euclidean", "hpm_k1", "hpm_k2", "hpm_k4", "hpm_k5", "true_dynamics")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(8)]
     variants = pipeline.ablation_variants(config)
-    assert variants["top_k"] == {"1": "hpm_k1", "3": "hpm"}
+    assert variants["top_k"] == {"1": "hpm_k1", "2": "hpm_k2", "3": "hpm", "4": "hpm_k4", "5": "hpm_k5"}
     assert variants["similarity"] == {"cde": "hpm", "euclidean": "hpm_euclidean"}
     figure5 = _figure4(repo, "runs/figure5-pendulum/slice.yaml")
-    _assert_same_train_fingerprints(config, figure5, [("pendulum", method, seed)
-                                                      for method in ("hpm_k1", "hpm_euclidean") for seed in (0, 1, 2)])
+    _assert_same_train_fingerprints(config, figure5, [("pendulum", method, seed) for method in methods[1:-1]
+                                                      for seed in (0, 1, 2)])
     hpm_ria = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
     _assert_same_train_fingerprints(config, hpm_ria, [("pendulum", method, seed)
                                                       for method in ("hpm", "true_dynamics") for seed in range(8)])
