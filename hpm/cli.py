@@ -249,7 +249,8 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--figures", required=True, help="output folder for figures")
     report.set_defaults(run=_report)
 
-    summary = stages.add_parser("summary", help="test returns per method beside random actions")
+    summary = stages.add_parser("summary", help="test returns per method beside random actions, from every "
+                                 "run under --results (the report's tables hold its config's runs alone)")
     summary.add_argument("--env", required=True)
     summary.add_argument("--results", default=artifacts.RESULTS)
     summary.set_defaults(run=_summary)

@@ -248,8 +248,8 @@ def _check_runs(config: Mapping[str, Any]) -> None:
 
 
 def _check_settings(config: Mapping[str, Any]) -> None:
-    """Each factor list's settings: ids that name one setting each and fit the file names, and
-    test settings that are unseen (none a training setting)."""
+    """Each factor list's settings: ids that name one setting each and fit the file names, test
+    settings that are unseen (none a training setting), and two or more per split where z is clustered."""
     from hpm import pipeline  # it imports this module
     from hpm.settings import SETTING_ID_PATTERN, setting_id
 
@@ -272,6 +272,14 @@ def _check_settings(config: Mapping[str, Any]) -> None:
         if seen:
             raise ConfigError(f"invalid config: config key 'settings.factors.test': {env}'s test setting(s) "
                               f"{', '.join(seen)} are also training settings; the test split is the unseen settings")
+    embedded = {env for env, method, _ in pipeline.runs(config) if pipeline.has_embedding(config, method)}
+    for env in sorted(embedded):
+        for split in ("train", "test"):
+            count = len(pipeline.env_settings(config, env, split))
+            if count < 2:
+                raise ConfigError(f"invalid config: config key 'settings.factors.{split}': {env} gets {count} "
+                                  f"{split} setting(s); clustering z by setting (Table 3) needs two or more "
+                                  f"(with one, k-means scores 1 whatever z is)")
 
 
 def planner_of(config: Mapping[str, Any], env: str | None) -> dict[str, Any]:

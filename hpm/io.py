@@ -15,7 +15,8 @@ import torch
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, shared: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds.
+    """Yield a temporary path beside `path`; rename it onto `path` only if the block succeeds,
+    the file and then the rename synced to disk.
 
     The temporary name (hidden: `.<stem>.<random>.tmp<suffix>`) keeps the final suffix (numpy
     and pandas pick formats by suffix); a complete write removes what a killed one left, unless
@@ -32,7 +33,9 @@ def atomic_path(path: str | os.PathLike, shared: bool = False) -> Iterator[Path]
     try:
         yield tmp_path
         os.chmod(tmp_path, 0o666 & ~_umask())
+        _sync(tmp_path)  # the bytes on disk before the name: a crash after the rename leaves them whole
         os.replace(tmp_path, path)
+        _sync(path.parent)  # and the rename itself (a node crash on a cluster's file system can undo it)
         if not shared:
             _remove_stale_temporaries(path)
     finally:
@@ -67,6 +70,15 @@ def _remove_stale_temporaries(path: Path) -> None:
     for sibling in path.parent.iterdir():
         if temporary.fullmatch(sibling.name):
             sibling.unlink(missing_ok=True)
+
+
+def _sync(path: Path) -> None:
+    """fsync a file or a folder (the writers have closed their own handles; fsync needs one)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def _umask() -> int:

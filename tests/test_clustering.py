@@ -168,3 +168,9 @@ def test_an_unknown_split_is_named():
     z, labels = synthetic(perfect=True)
     with pytest.raises(ValueError, match="unknown split\\(s\\) 'train' \\(known: heldout, test\\)"):
         evaluate_clustering(embedding_table(z, labels, np.zeros(len(z), dtype=int), split="train"))
+
+
+def test_embeddings_of_one_setting_are_refused_rather_than_scored_one():
+    z, labels = synthetic(perfect=False, clusters=1)
+    with pytest.raises(ValueError, match="split 'heldout': the embeddings come from one setting \\(mass0.5\\)"):
+        evaluate_clustering(embedding_table(z, labels, np.arange(len(z)) // 10))

@@ -113,6 +113,8 @@ def set_key(config, dotted, value):
         ("settings.factors.test", [0.5, 1.0], "settings.factors.test", "mass1_length1 are also training settings"),
         ("settings.factors.test", [0.5, 0.5000001], "settings.factors.test", "both get the id 'mass0.5_length0.5'"),
         ("settings.factors.test", [0.00001], "settings.factors.test", "a data file's name cannot hold"),
+        ("settings.factors.test", [1.5], "settings.factors.test", "gets 1 test setting(s); clustering"),
+        ("settings.factors.train", [1.0], "settings.factors.train", "gets 1 train setting(s); clustering"),
         ("methods", ["true_dynamics"], "methods", "no run learns a model"),
         # YAML's .nan and .inf pass every bound (each comparison with NaN is false)
         ("training.learning_rate", float("nan"), "training.learning_rate", "nan is not a finite number"),

@@ -70,3 +70,18 @@ def test_two_writers_of_a_shared_file_at_once_both_finish(tmp_path):
             second.write_text("<mujoco/>")
             with atomic_path(target) as first:
                 first.write_text("<mujoco/>")
+
+
+def test_the_file_is_synced_before_the_rename_and_the_folder_after(tmp_path, monkeypatch):
+    """A node crash after the rename must not leave an empty model or checkpoint under its final name."""
+    import hpm.io
+
+    events, real_replace, real_fsync = [], os.replace, os.fsync
+    monkeypatch.setattr(hpm.io.os, "fsync", lambda fd: events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}")))
+                        or real_fsync(fd))
+    monkeypatch.setattr(hpm.io.os, "replace", lambda a, b: events.append(("replace", str(b))) or real_replace(a, b))
+    target = tmp_path / "model.pt"
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(b"weights")
+    assert [kind for kind, _ in events] == ["fsync", "replace", "fsync"]
+    assert events[0][1] == str(tmp) and events[1][1] == str(target) and events[2][1] == str(tmp_path)

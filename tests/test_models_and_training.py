@@ -193,6 +193,15 @@ def test_checkpoint_from_another_config_is_refused(tmp_path, initial_data, monke
     assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
 
 
+def test_checkpoint_from_another_planner_format_is_refused(tmp_path, initial_data, monkeypatch):
+    """Changing `precision` reruns the train job; a checkpoint left by a cut-off float32 run must
+    not go on collecting its MPC episodes in bfloat16."""
+    cut_off_during_fit(2, tiny_config(iterations=2), initial_data, tmp_path, monkeypatch)
+    with pytest.raises(TrainingError, match="planner in float32, this job plans in bfloat16"):
+        train(tiny_config(iterations=2), initial_data, tmp_path, planner_dtype=torch.bfloat16)
+    assert (tmp_path / "checkpoint" / "last.pt").exists()  # kept, not deleted
+
+
 def test_checkpoint_for_other_initial_data_is_refused(tmp_path, initial_data, monkeypatch):
     """The same train config on other data (collect's episodes per setting changed, say) must
     not resume the old run's checkpoint."""

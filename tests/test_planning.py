@@ -48,6 +48,23 @@ ICEM = planner(kind="icem", horizon=4, population=200, elites=20, iterations=20,
                noise_beta=2.0, population_decay=1.25, keep_elites=0.3)
 
 
+@pytest.mark.parametrize("kind", ["cem", "icem"])
+def test_non_finite_values_rank_last(kind):
+    """A diverged model can rate a plan +inf (an infinite velocity): that plan is no elite, as NaN is not."""
+    targets = torch.full((1, 4, 2), 0.5)
+
+    def diverging_below(actions):
+        values = quadratic(targets)(actions)
+        far = actions[..., 0, 0] < -0.3
+        return torch.where(far, torch.where(actions[..., 0, 1] < 0, torch.inf, torch.nan), values)
+
+    if kind == "cem":
+        solution = optimize(diverging_below, torch.zeros(1, 4, 2), CONFIG, generators([0]))
+    else:
+        solution = icem.optimize(diverging_below, torch.zeros(1, 4, 2), ICEM, generators([0])).best
+    torch.testing.assert_close(solution, targets, atol=0.05, rtol=0)
+
+
 def test_icem_with_white_noise_no_decay_and_no_kept_elites_is_cem():
     targets = torch.tensor([[[0.5, -0.3]] * 4, [[-0.4, 0.6]] * 4])
     plain = planner(kind="icem", horizon=4, population=200, elites=20, iterations=20, alpha=0.1, init_var=0.25,

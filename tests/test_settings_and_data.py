@@ -1,5 +1,8 @@
 """Settings, seeds, and the episode files the collect stage writes."""
 
+import struct
+import zipfile
+
 import numpy as np
 import pytest
 
@@ -87,3 +90,36 @@ def test_corrupt_or_missing_file_is_named(tmp_path):
         Episodes.load(path)
     with pytest.raises(DataFileError, match="does not exist"):
         Episodes.load(tmp_path / "absent.npz")
+
+
+def test_a_damaged_compressed_member_is_named(tmp_path):
+    """Bytes flipped at the start of a member's deflate stream (the zip directory intact) raise
+    zlib.error rather than BadZipFile."""
+    path = tmp_path / "mass1.2.npz"
+    collect().save(path)
+    with zipfile.ZipFile(path) as archive:
+        offset = archive.getinfo("observations.npy").header_offset
+    raw = bytearray(path.read_bytes())
+    name_length, extra_length = struct.unpack("<HH", raw[offset + 26:offset + 30])  # the local header's
+    start = offset + 30 + name_length + extra_length
+    raw[start:start + 16] = bytes(b ^ 0xFF for b in raw[start:start + 16])
+    path.write_bytes(bytes(raw))
+    with pytest.raises(DataFileError, match="mass1.2.npz is unreadable"):
+        Episodes.load(path)
+
+
+@pytest.mark.parametrize(("field", "change", "message"), [
+    ("setting_factors", lambda a: np.r_[a, 1.0], "1 setting name"),
+    ("next_observations", lambda a: a[:, :-1], "differ in shape"),
+    ("timestep", lambda a: np.where(np.arange(a.size) == 30, 7, a), "not whole"),
+    ("episode", lambda a: np.where((np.arange(a.size) >= 10) & (np.arange(a.size) < 12), 1, a), "not whole"),
+])
+def test_a_file_laid_out_otherwise_is_named(tmp_path, field, change, message):
+    path = tmp_path / "mass1.2.npz"
+    collect().save(path)
+    with np.load(path) as data:
+        fields = {name: data[name] for name in data.files}
+    fields[field] = change(fields[field])
+    np.savez_compressed(path, **fields)
+    with pytest.raises(DataFileError, match=f"mass1.2.npz.*{message}"):
+        Episodes.load(path)

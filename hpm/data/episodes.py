@@ -11,6 +11,7 @@ Fields (T transitions in all):
 from __future__ import annotations
 
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,7 +65,8 @@ class Episodes:
         try:
             with np.load(path, allow_pickle=False) as data:
                 fields = {name: data[name] for name in data.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as error:
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError, zlib.error) as error:
+            # zlib.error: a damaged compressed member inside an intact zip directory
             raise DataFileError(f"data file {path} is unreadable ({error}); "
                                 f"delete it and rerun its collect job") from error
         required = ARRAY_FIELDS + ("env", "split", "setting_names", "setting_factors", "seed")
@@ -78,6 +80,7 @@ class Episodes:
         for name in ("observations", "actions", "rewards", "next_observations"):
             if not np.isfinite(fields[name]).all():
                 raise DataFileError(f"data file {path}: {name} holds non-finite values")
+        _check_layout(path, fields)
         return cls(
             env=str(fields["env"]),
             split=str(fields["split"]),
@@ -85,3 +88,26 @@ class Episodes:
             seed=int(fields["seed"]),
             **{name: fields[name] for name in ARRAY_FIELDS},
         )
+
+
+def _check_layout(path: Path, fields: dict[str, np.ndarray]) -> None:
+    """The shapes and episode layout the transitions and histories rely on (hpm/data/transitions.py):
+    whole episodes one after another, each counting its steps from 0."""
+    shapes = {name: fields[name].shape for name in ("observations", "actions", "rewards", "next_observations")}
+    if len(shapes["observations"]) != 2 or len(shapes["actions"]) != 2 or len(shapes["rewards"]) != 1:
+        raise DataFileError(f"data file {path}: observations, actions and rewards have shapes "
+                            f"{shapes['observations']}, {shapes['actions']}, {shapes['rewards']}; "
+                            f"expected (T, obs_dim), (T, act_dim), (T,)")
+    if shapes["next_observations"] != shapes["observations"]:
+        raise DataFileError(f"data file {path}: next_observations {shapes['next_observations']} and "
+                            f"observations {shapes['observations']} differ in shape")
+    if fields["setting_names"].shape != fields["setting_factors"].shape:
+        raise DataFileError(f"data file {path}: {fields['setting_names'].size} setting name(s) for "
+                            f"{fields['setting_factors'].size} factor(s)")
+    episode, timestep = fields["episode"], fields["timestep"]
+    if len(timestep):
+        start = np.r_[True, episode[1:] != episode[:-1]]
+        expected = np.arange(len(timestep)) - np.maximum.accumulate(np.where(start, np.arange(len(timestep)), 0))
+        if np.unique(episode).size != int(start.sum()) or not np.array_equal(timestep, expected):
+            raise DataFileError(f"data file {path}: its episodes are not whole, one after another, "
+                                f"each counting its timesteps from 0")

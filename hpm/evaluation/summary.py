@@ -1,7 +1,9 @@
 """What `hpm summary` prints for a person: an env's returns (the methods' returns.csv files and
 the random-action returns, artifacts.RANDOM_RETURNS) and its stage times. The per-method table
-itself, with the gap each method closes, is the report's (hpm.report.tables.returns_table), so
-both say the same.
+itself, with the gap each method closes, is the report's (hpm.report.tables.returns_table).
+It reads every run's files under the results folder, whatever config made them, where the
+report reads only its config's runs: a method or seed left there by another config shows here
+and not in the report.
 """
 
 from __future__ import annotations

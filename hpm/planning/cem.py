@@ -49,10 +49,10 @@ def optimize(objective: Objective, mean: torch.Tensor, config: CEMConfig,
 
 def update(samples: torch.Tensor, values: torch.Tensor, mean: torch.Tensor, var: torch.Tensor,
            config: CEMConfig) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-    """One CEM update from samples (N, P, H, A) and their values (N, P; NaN ranks last): the
-    elites' values (N, K) and the elites (N, K, H, A), best first, and the smoothed mean and
-    variance (CEM's and iCEM's)."""
-    values = torch.where(torch.isnan(values), torch.full_like(values, -torch.inf), values)
+    """One CEM update from samples (N, P, H, A) and their values (N, P; NaN and +-inf rank
+    last: a diverged model's +inf is no plan): the elites' values (N, K) and the elites
+    (N, K, H, A), best first, and the smoothed mean and variance (CEM's and iCEM's)."""
+    values = torch.where(torch.isfinite(values), values, torch.full_like(values, -torch.inf))
     elite_values, elite_index = values.topk(config.elites, dim=1)
     elites = samples.gather(1, elite_index[:, :, None, None].expand((-1, -1) + mean.shape[1:]))
     mean = config.alpha * mean + (1 - config.alpha) * elites.mean(1)

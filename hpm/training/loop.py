@@ -64,10 +64,10 @@ def load_optimizer_state(optimizer: torch.optim.Optimizer, state: dict) -> None:
 
 
 class SegmentSampler:
-    """Minibatches of trajectory segments, drawn independently per ensemble member (a
-    bootstrap): pick trajectories uniformly, then `segments_per_trajectory` segments of
-    `segment_length` steps within each, so that every batch holds several z of the same
-    trajectory (the positives of the relational losses)."""
+    """Minibatches of trajectory segments, drawn independently per ensemble member from all
+    the data (no bootstrap resample, docs/methods.md): pick trajectories uniformly, then
+    `segments_per_trajectory` segments of `segment_length` steps within each, so that every
+    batch holds several z of the same trajectory (the positives of the relational losses)."""
 
     def __init__(self, data: TransitionSet, config: TrainConfig, ensemble_size: int):
         trajectory = data.trajectory.numpy()
@@ -150,7 +150,8 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
 
     The device and the planner's number format (`planner_dtype`, for the MPC episodes it
     collects; fitting is always float32) are not part of the config's fingerprint: a run
-    checkpointed on a GPU may resume on a CPU (docs/reliability.md). log.csv records the format, and
+    checkpointed on a GPU may resume on a CPU (docs/reliability.md), but not in another planner
+    format (its MPC data would mix the two). log.csv records the format, and
     the kernel of the CPU's float32 matmuls (hpm.matmul)."""
     torch.set_num_threads(threads)
     device = torch.device(device)
@@ -173,6 +174,12 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
         if state["fingerprint"] != resume_key:
             raise TrainingError(f"checkpoint {checkpoint_path} was written by another config or for other initial "
                                 f"data ({state['fingerprint']} != {resume_key}); move it away to start afresh")
+        saved_precision = state.get("planner_precision", precision_name(planner_dtype))
+        if saved_precision != precision_name(planner_dtype):  # the MPC data of one run in one format
+            raise TrainingError(f"checkpoint {checkpoint_path} collected its MPC episodes with the planner in "
+                                f"{saved_precision}, this job plans in {precision_name(planner_dtype)} "
+                                f"(config key 'precision'); move it away to start afresh, or resume in "
+                                f"{saved_precision}")
         world.load_state_dict(state["world"])
         load_optimizer_state(optimizer, state["optimizer"])
         collected = [Episodes(**e) for e in state["collected"]]
@@ -199,7 +206,8 @@ def train(config: TrainConfig, initial_data: Sequence[Episodes], run_dir: str | 
                          "matmul": matmul.backend() if device.type == "cpu" else device.type,
                          "wall_time_s": time.perf_counter() - started})
         print(json.dumps(log_rows[-1]))
-        save_torch({"fingerprint": resume_key, "iteration": iteration, "world": cpu_state(world.state_dict()),
+        save_torch({"fingerprint": resume_key, "planner_precision": precision_name(planner_dtype),
+                    "iteration": iteration, "world": cpu_state(world.state_dict()),
                     "optimizer": optimizer.state_dict(), "collected": _episodes_to_state(collected), "log": log_rows},
                    checkpoint_path)
     save_world(world, config, run_dir / artifacts.MODEL_FILE)
