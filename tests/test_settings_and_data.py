@@ -123,3 +123,14 @@ def test_a_file_laid_out_otherwise_is_named(tmp_path, field, change, message):
     np.savez_compressed(path, **fields)
     with pytest.raises(DataFileError, match=f"mass1.2.npz.*{message}"):
         Episodes.load(path)
+
+
+def test_a_data_file_in_another_files_place_is_named(tmp_path):
+    data = collect()
+    data.save(tmp_path / "results" / "data" / "hopper" / "train" / "mass1.2.npz")
+    assert Episodes.load(tmp_path / "results" / "data" / "hopper" / "train" / "mass1.2.npz").setting == {"mass": 1.2}
+    for place in ("hopper/test/mass1.2", "hopper/train/mass0.8", "swimmer/train/mass1.2"):
+        path = tmp_path / "results" / "data" / f"{place}.npz"
+        data.save(path)
+        with pytest.raises(DataFileError, match=f"{place}.npz holds hopper/train/mass1.2, not what its path names"):
+            Episodes.load(path)

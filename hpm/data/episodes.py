@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hpm import artifacts
 from hpm.io import atomic_path
 from hpm.settings import setting_id
 
@@ -81,6 +82,7 @@ class Episodes:
             if not np.isfinite(fields[name]).all():
                 raise DataFileError(f"data file {path}: {name} holds non-finite values")
         _check_layout(path, fields)
+        _check_place(path, fields)
         return cls(
             env=str(fields["env"]),
             split=str(fields["split"]),
@@ -111,3 +113,18 @@ def _check_layout(path: Path, fields: dict[str, np.ndarray]) -> None:
         if np.unique(episode).size != int(start.sum()) or not np.array_equal(timestep, expected):
             raise DataFileError(f"data file {path}: its episodes are not whole, one after another, "
                                 f"each counting its timesteps from 0")
+
+
+def _check_place(path: Path, fields: dict[str, np.ndarray]) -> None:
+    """A file under a data path (artifacts.DATA) holds that env, split and setting: a file copied
+    or moved to another's place would be read as the other's data."""
+    try:
+        place = artifacts.parse(artifacts.DATA, path)
+    except ValueError:
+        return  # a file outside the results layout (a test's, a benchmark's)
+    held = {"env": str(fields["env"]), "split": str(fields["split"]),
+            "setting": setting_id(dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]),
+                                           strict=True)))}
+    if held != place:
+        raise DataFileError(f"data file {path} holds {held['env']}/{held['split']}/{held['setting']}, not what its "
+                            f"path names; delete it and rerun its collect job")
