@@ -82,14 +82,22 @@ class Episodes:
             if not np.isfinite(fields[name]).all():
                 raise DataFileError(f"data file {path}: {name} holds non-finite values")
         _check_layout(path, fields)
-        _check_place(path, fields)
-        return cls(
+        episodes = cls(
             env=str(fields["env"]),
             split=str(fields["split"]),
             setting=dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]), strict=True)),
             seed=int(fields["seed"]),
             **{name: fields[name] for name in ARRAY_FIELDS},
         )
+        _check_place(path, episodes)
+        return episodes
+
+
+def steps_in_episode(episode: np.ndarray) -> np.ndarray:
+    """Each row's step within its episode, counted from the row where the episode index changes."""
+    start = np.r_[True, episode[1:] != episode[:-1]]
+    rows = np.arange(len(episode))
+    return rows - np.maximum.accumulate(np.where(start, rows, 0))
 
 
 def _check_layout(path: Path, fields: dict[str, np.ndarray]) -> None:
@@ -108,23 +116,20 @@ def _check_layout(path: Path, fields: dict[str, np.ndarray]) -> None:
                             f"{fields['setting_factors'].size} factor(s)")
     episode, timestep = fields["episode"], fields["timestep"]
     if len(timestep):
-        start = np.r_[True, episode[1:] != episode[:-1]]
-        expected = np.arange(len(timestep)) - np.maximum.accumulate(np.where(start, np.arange(len(timestep)), 0))
-        if np.unique(episode).size != int(start.sum()) or not np.array_equal(timestep, expected):
+        runs = 1 + int(np.count_nonzero(episode[1:] != episode[:-1]))  # one per episode if each is whole
+        if np.unique(episode).size != runs or not np.array_equal(timestep, steps_in_episode(episode)):
             raise DataFileError(f"data file {path}: its episodes are not whole, one after another, "
                                 f"each counting its timesteps from 0")
 
 
-def _check_place(path: Path, fields: dict[str, np.ndarray]) -> None:
+def _check_place(path: Path, episodes: Episodes) -> None:
     """A file under a data path (artifacts.DATA) holds that env, split and setting: a file copied
     or moved to another's place would be read as the other's data."""
     try:
         place = artifacts.parse(artifacts.DATA, path)
     except ValueError:
         return  # a file outside the results layout (a test's, a benchmark's)
-    held = {"env": str(fields["env"]), "split": str(fields["split"]),
-            "setting": setting_id(dict(zip(map(str, fields["setting_names"]), map(float, fields["setting_factors"]),
-                                           strict=True)))}
+    held = {"env": episodes.env, "split": episodes.split, "setting": setting_id(episodes.setting)}
     if held != place:
         raise DataFileError(f"data file {path} holds {held['env']}/{held['split']}/{held['setting']}, not what its "
                             f"path names; delete it and rerun its collect job")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from hpm.data.episodes import Episodes
+from hpm.data.episodes import Episodes, steps_in_episode
 
 
 def episode_histories(observations: np.ndarray, actions: np.ndarray, next_observations: np.ndarray,
@@ -21,8 +21,7 @@ def episode_histories(observations: np.ndarray, actions: np.ndarray, next_observ
     """(T, K, obs_dim + act_dim) histories for every transition of consecutive episodes."""
     pairs = np.concatenate([next_observations - observations, actions], axis=-1)
     histories = np.zeros((len(pairs), history_length, pairs.shape[1]), dtype=pairs.dtype)
-    start = np.r_[True, episode[1:] != episode[:-1]]
-    step_in_episode = np.arange(len(pairs)) - np.maximum.accumulate(np.where(start, np.arange(len(pairs)), 0))
+    step_in_episode = steps_in_episode(episode)
     for lag in range(1, history_length + 1):
         valid = step_in_episode >= lag  # the pair `lag` steps back is in the same episode
         histories[valid, history_length - lag] = pairs[np.flatnonzero(valid) - lag]

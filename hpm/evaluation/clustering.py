@@ -102,10 +102,11 @@ def evaluate_clustering(embeddings: pd.DataFrame, seed: int = 0) -> tuple[pd.Dat
         if not np.isfinite(z).all():
             raise ValueError(f"split {split!r}: the embeddings hold NaN or inf")
         labels, trajectories = part["setting"].to_numpy(), part["trajectory"].to_numpy()
-        if len(np.unique(labels)) < 2:
+        settings = len(np.unique(labels))
+        if settings < 2:
             raise ValueError(f"split {split!r}: the embeddings come from one setting ({labels[0]}); clustering "
                              f"scores need two or more (k-means with one cluster scores 1 whatever z is)")
-        scores.append({**part.iloc[0][keys].to_dict(), "split": split, "settings": len(np.unique(labels)),
+        scores.append({**part.iloc[0][keys].to_dict(), "split": split, "settings": settings,
                        "points": len(part), "episodes": len(part.groupby(["setting", "trajectory"])),
                        **cluster_scores(z, labels, seed), **episode_cluster_scores(z, labels, trajectories, seed),
                        "logreg_accuracy": logistic_accuracy(z, labels, trajectories, seed),
