@@ -74,6 +74,7 @@ KINDS: dict[str, MethodKind] = {
         **_ENCODER,
         "heads": 3,
         "warmup_iterations": 3,  # iterations in which every head learns every segment
+        "head_choice": "loss",   # loss | upstream: how planning picks a head (docs/methods.md, TMCL)
     }),
     "cadm": MethodKind(options=_CADM),
     "ria": MethodKind(options={
@@ -84,6 +85,7 @@ KINDS: dict[str, MethodKind] = {
         "intervention_weight": 1.0,
         "relation_samples": 64,         # z per step in the pairwise terms (direct effect: M x N rows, with gradients)
         "intervention_samples": 32,
+        "pairwise_terms": "project",    # project | upstream: how the pairwise terms are scaled (docs/methods.md, RIA)
     }),
     "hpm": MethodKind(options={
         **_ENCODER,
@@ -122,9 +124,31 @@ OPTION_TYPES: dict[str, dict[str, Any]] = {
                              "$ref": "#/$defs/positive_int"},
     "similarity_refresh": {"description": "hpm: steps between recomputations of the prototypes' similarity weights",
                            "$ref": "#/$defs/positive_int"},
+    "pairwise_terms": {"description": "ria: the pairwise terms' scaling, this project's or RIA's code's",
+                       "enum": ["project", "upstream"]},
     "heads": {"description": "tmcl: prediction heads", "type": "integer", "minimum": 2},
+    "head_choice": {"description": "tmcl: one head for all members by the summed loss, or each member's by its "
+                                   "squared error (T-MCL's code)", "enum": ["loss", "upstream"]},
     "warmup_iterations": {"description": "tmcl: iterations that train every head", "type": "integer", "minimum": 0},
 }
+
+
+# Options that came after runs were recorded, with the value those runs computed with: at that
+# value an option is left out of a run's spec (run_options), so the recorded runs' specs and
+# fingerprints stay what they were; the method reads the catalog default in its place.
+# Each value must stay its kind's catalog default (tested): a changed default would load the
+# recorded runs, whose specs lack the option, with the new value.
+LATER_OPTION_DEFAULTS: dict[tuple[str, str], Any] = {("ria", "pairwise_terms"): "project",
+                                                     ("tmcl", "head_choice"): "loss"}
+
+
+def run_options(kind: str, entry: Mapping[str, Any]) -> dict[str, Any]:
+    """A method-table entry's options with every default resolved (so a run's fingerprint
+    changes with a catalog default, not with whether config.yaml writes a default out), less
+    the later options at their recorded value."""
+    options = {**method_kind(kind).options, **entry}
+    return {name: value for name, value in options.items()
+            if (kind, name) not in LATER_OPTION_DEFAULTS or LATER_OPTION_DEFAULTS[kind, name] != value}
 
 
 # The keys of a method_table entry beside its kind and options: where and for which seeds the

@@ -177,10 +177,8 @@ def train_spec(config: Mapping, env: str, method: str, seed: int) -> dict[str, A
     kind = entry.pop("kind")
     training = dict(config["training"])
     return {
-        # every option resolved, so that a model's fingerprint changes with a catalog default and
-        # not with whether config.yaml writes a default out
         "env": env, "method": method, "method_kind": kind,
-        "method_options": {**catalog.method_kind(kind).options, **entry},
+        "method_options": catalog.run_options(kind, entry),
         "seed": int(seed), "base_seed": int(config["base_seed"]),
         "episode_length": int(config["episode_length"][env]),
         "train_settings": env_settings(config, env, "train"),

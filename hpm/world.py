@@ -36,7 +36,8 @@ class WorldModel(nn.Module):
     @torch.no_grad()
     def online_context(self, obs: torch.Tensor, histories: torch.Tensor, log_factors: torch.Tensor) -> torch.Tensor:
         """The planner's context from current observations (N, obs_dim), raw histories (N, K, d)
-        and true log factors (N, n_params)."""
+        and true log factors (N, n_params): (N, context_dim), or (N, E, context_dim) where each
+        ensemble member has its own (T-MCL's per-member head)."""
         return self.method.online_context(self, obs, histories, log_factors)
 
     @torch.no_grad()

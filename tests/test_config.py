@@ -246,6 +246,28 @@ def test_an_envs_planner_override_reaches_its_runs_only(config):
             config, env, "cadm", 0)
 
 
+def test_a_later_option_at_its_recorded_value_leaves_a_runs_spec_and_fingerprint_as_they_were(config):
+    """RIA's pairwise_terms came after RIA runs were recorded: at "project" it is not written into
+    the spec (their fingerprints hold), and the method reads the default; "upstream" changes it.
+    Likewise T-MCL's head_choice at "loss"."""
+    from hpm import catalog, pipeline
+
+    plain = pipeline.train_spec(config, "pendulum", "ria", 0)
+    assert "pairwise_terms" not in plain["method_options"]
+    explicit = {**config, "method_table": {**config["method_table"],
+                                           "ria": {"kind": "ria", "pairwise_terms": "project"}}}
+    assert pipeline.train_fingerprint(explicit, "pendulum", "ria", 0) == pipeline.train_fingerprint(
+        config, "pendulum", "ria", 0)
+    assert "head_choice" not in pipeline.train_spec(config, "pendulum", "tmcl", 0)["method_options"]
+    for (kind, name), recorded in catalog.LATER_OPTION_DEFAULTS.items():
+        assert catalog.method_kind(kind).options[name] == recorded, (kind, name)  # what a recorded run reads
+    upstream = {**config, "method_table": {**config["method_table"],
+                                           "ria": {"kind": "ria", "pairwise_terms": "upstream"}}}
+    assert pipeline.train_spec(upstream, "pendulum", "ria", 0)["method_options"]["pairwise_terms"] == "upstream"
+    assert pipeline.train_fingerprint(upstream, "pendulum", "ria", 0) != pipeline.train_fingerprint(
+        config, "pendulum", "ria", 0)
+
+
 def test_an_entrys_seeds_narrow_its_runs_only(config):
     """method_table.<m>.seeds runs that method for those of `seeds` only (a slice with more seeds
     for some methods); the runs it keeps, and every other method's, keep their fingerprints."""
@@ -431,6 +453,27 @@ def test_the_figure5_pendulum_8_seeds_slice_extends_figure5_to_the_hpm_ria_slice
     hpm_ria = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
     _assert_same_train_fingerprints(config, hpm_ria, [("pendulum", method, seed)
                                                       for method in ("hpm", "true_dynamics") for seed in range(8)])
+
+
+def test_the_figure4_pendulum_upstream_forms_slice_puts_the_baselines_code_forms_beside_the_hpm_ria_slice(repo):
+    """RIA with pairwise_terms: upstream and T-MCL with head_choice: upstream at seeds 0-7, each
+    differing from the preset's entry in that option alone, beside the hpm-ria slice's very HPM,
+    RIA and true_dynamics runs (its directory starts from that one's) and T-MCL, whose first three
+    seeds are the pendulum-baselines slice's."""
+    from hpm import pipeline
+
+    config = _figure4(repo, "runs/figure4-pendulum-upstream-forms/slice.yaml")
+    methods = ("hpm", "ria", "ria_upstream", "tmcl", "tmcl_upstream", "true_dynamics")
+    assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(8)]
+    for variant, (base, option, value) in {"ria_upstream": ("ria", "pairwise_terms", "upstream"),
+                                           "tmcl_upstream": ("tmcl", "head_choice", "upstream")}.items():
+        options = pipeline.train_spec(config, "pendulum", variant, 0)["method_options"]
+        assert options == {**pipeline.train_spec(config, "pendulum", base, 0)["method_options"], option: value}
+    hpm_ria = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
+    shared = [("pendulum", method, seed) for method in ("hpm", "ria", "true_dynamics") for seed in range(8)]
+    _assert_same_train_fingerprints(config, hpm_ria, shared)
+    baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
+    _assert_same_train_fingerprints(config, baselines, [("pendulum", "tmcl", seed) for seed in (0, 1, 2)])
 
 
 def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant_at_the_presets_model(repo):

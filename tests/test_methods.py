@@ -124,6 +124,14 @@ def test_direct_effect_is_zero_for_identical_contexts_and_grows_with_their_effec
     assert float(d[0, 3]) == pytest.approx(float((means[0] - means[1]).abs().mean()), rel=1e-5)
 
 
+def test_similarity_over_all_pairs_scales_by_the_whole_matrixs_population_std():
+    d = torch.tensor([[0.0, 1.0, 3.0], [1.0, 0.0, 2.0], [3.0, 2.0, 0.0]])
+    std = float(np.std(d.numpy()))  # nine entries, the zeros included, divided by 9
+    w = similarity(d, 0.6, over_all_pairs=True)
+    assert float(w[0, 2]) == pytest.approx(math.exp(-3.0 / (std + 1e-6) / 0.6), rel=1e-6)
+    assert float(w[0, 2]) != pytest.approx(float(similarity(d, 0.6)[0, 2]), rel=1e-3)
+
+
 def test_a_context_the_model_ignores_has_no_direct_effect():
     dynamics = DynamicsModel(OBS, ACT, 2, SMALL)
     with torch.no_grad():  # zero the first layer's weights on the context inputs
@@ -186,6 +194,35 @@ def test_ria_terms_reach_the_encoder_and_its_backward_model():
     assert grads_of(losses["intervention"], w.method.backward_model)[0] > 0
     expected = (losses["prediction"] + 0.5 * losses["backward"] + losses["relation"] + losses["intervention"])
     assert torch.isclose(losses["total"], expected)
+
+
+def test_ria_upstream_pairwise_terms_are_scaled_as_rias_code():
+    """pairwise_terms: upstream. The intervention loss is E x the mean over all M x M pairs of
+    (d_fwd + 0.5 d_bwd) x the same-trajectory mask; the relational loss E x the mean over all
+    pairs, itself included, with w from (d_fwd + d_bwd) / 2 over the whole matrix's std."""
+    w = world("ria", relation_samples=12, intervention_samples=8, pairwise_terms="upstream")
+    batch = random_batch()  # 2 members x 6 segments of 3 steps, 3 trajectories
+    losses = w.method.loss(w.dynamics, batch)
+    z = w.method.context(batch.histories, batch.log_factors)
+    queries, labels = z.flatten(0, 1)[:12], batch.trajectory.flatten()[:12]
+    # 8 of the batch's 36 transitions, spread evenly: steps 0, 5, 10, ..., 35
+    index = torch.tensor([0, 5, 10, 15, 20, 25, 30, 35])
+    obs, actions, next_obs = (x.flatten(0, 2)[index] for x in (batch.obs, batch.actions, batch.next_obs))
+    forward = direct_effect_distance(w.dynamics, obs, actions, queries)
+    backward = direct_effect_distance(w.method.backward_model, next_obs, actions, queries)
+    same = (labels[:, None] == labels[None]).float()
+    expected = 2 * ((forward + 0.5 * backward) * same).mean()
+    assert torch.isclose(losses["intervention"], expected, rtol=1e-5)
+    weights = similarity((forward + backward) / 2, 0.6, over_all_pairs=True)
+    relation = 2 * relational_loss(w.method.relation_head(queries, queries), same.bool(), weights)
+    assert torch.isclose(losses["relation"], relation, rtol=1e-5)
+    assert torch.isclose(losses["total"], losses["prediction"] + 0.5 * losses["backward"] + relation + expected,
+                         rtol=1e-5)
+    # the project's form of the same batch differs: the same-trajectory pairs' mean, not E x all pairs'
+    project = world("ria", relation_samples=12, intervention_samples=8).method.loss(w.dynamics, batch)
+    assert not torch.isclose(project["intervention"], losses["intervention"], rtol=1e-2)
+    assert world("ria").method.options["pairwise_terms"] == "project"  # a spec without it reads the default
+    assert grads_of(losses["intervention"], w.method.encoder, w.method.backward_model)[0] > 0
 
 
 def test_hpm_counts_the_log_variance_bound_once():
@@ -352,6 +389,95 @@ def test_tmcl_plans_with_the_head_that_fits_the_history():
     assert torch.allclose(mean[0, :, 0], torch.tensor([0.0, 1.0, 2.0]))
     # the clustered embedding is the encoder's z alone
     assert w.embedding(obs, raw, torch.zeros(n, 2)).shape == (n, 10)
+
+
+def test_tmcl_upstream_head_choice_picks_each_members_head_by_its_expected_raw_squared_error():
+    """head_choice: upstream (T-MCL's select_best_head): member 0's head h predicts delta h and
+    member 1's predicts 2 - h, so a history of deltas 0 picks head 0 for member 0 and head 2 for
+    member 1; the context is one per member, and the model given it predicts with each member's head."""
+    w = world("tmcl", heads=3, warmup_iterations=0, head_choice="upstream")
+    d = w.dynamics
+    with torch.no_grad():
+        last = d.net.layers[-1]
+        last.weight.zero_()
+        bias = torch.zeros(2, 3, d.out_per_head)
+        for h in range(3):
+            bias[0, h, :OBS], bias[1, h, :OBS] = float(h), float(2 - h)
+        last.bias.copy_(bias.reshape(2, 1, -1).expand_as(last.bias))
+    d.delta_normalizer.std.fill_(1.0)
+    n = 2
+    obs, raw = torch.randn(n, OBS), torch.zeros(n, K, OBS + ACT)
+    raw[0, 1:, :OBS], raw[1, 1:, :OBS] = 0.0, 2.0  # env 0's deltas are 0, env 1's 2 (first entry: padding)
+    raw[:, 1:, OBS:] = 0.5
+    context = w.online_context(obs, raw, torch.zeros(n, 2))
+    assert context.shape == (n, 2, w.method.context_dim)
+    heads = context[..., -3:].argmax(-1)  # (env, member)
+    assert heads.tolist() == [[0, 2], [2, 0]]
+    assert torch.equal(context[:, 0, :-3], context[:, 1, :-3])  # one z, the members' heads apart
+    mean, _ = d(obs[None].expand(2, -1, -1), torch.zeros(2, n, ACT), context.transpose(0, 1))
+    assert torch.allclose(mean[:, :, 0], torch.tensor([[0.0, 2.0], [0.0, 2.0]]))
+    # the score counts the predicted variance too: equal means, the narrower head wins
+    with torch.no_grad():
+        bias[:, :, :OBS] = 1.0
+        bias[:, 0, OBS:], bias[:, 1, OBS:], bias[:, 2, OBS:] = 0.0, -2.0, -1.0
+        last.bias.copy_(bias.reshape(2, 1, -1).expand_as(last.bias))
+    context = w.online_context(obs, raw, torch.zeros(n, 2))
+    assert (context[..., -3:].argmax(-1) == 1).all()
+    # in raw deltas: with delta stds (10, 1, 1), head 0 is 0.2 normalised off in dim 0 (2 raw) and
+    # head 1 is 1 off in dim 1 (1 raw); in raw units head 1 is closer, in normalised ones head 0
+    with torch.no_grad():
+        d.delta_normalizer.std.copy_(torch.tensor([10.0, 1.0, 1.0]))
+        raw[:, 1:, :OBS] = 0.0
+        bias[:] = 0.0
+        bias[:, :, OBS:] = -6.0
+        bias[:, 0, 0], bias[:, 1, 1], bias[:, 2, 2] = 0.2, 1.0, 3.0
+        last.bias.copy_(bias.reshape(2, 1, -1).expand_as(last.bias))
+    assert (w.online_context(obs, raw, torch.zeros(n, 2))[..., -3:].argmax(-1) == 1).all()
+    loss_choice = world("tmcl", heads=3)
+    loss_choice.load_state_dict(w.state_dict())
+    assert (loss_choice.online_context(obs, raw, torch.zeros(n, 2))[:, -3:].argmax(-1) == 0).all()
+    # the default picks one head for every member
+    assert world("tmcl", heads=3).online_context(obs, raw, torch.zeros(n, 2)).shape == (n, w.method.context_dim)
+
+
+def test_a_per_member_context_plans_and_predicts_with_each_members_own():
+    """A context (N, E, d), T-MCL's per-member head: the planner gives particle r member r % E's
+    context, and the prediction errors step each member with its own (against a reference that
+    runs each member's context through the model on its own)."""
+    from hpm.evaluation.prediction import prediction_errors
+    from hpm.planning.rollouts import ModelRollout
+
+    w = world("tmcl", heads=3, warmup_iterations=0, head_choice="upstream")
+    with torch.no_grad():  # member 0's head h moves the state by h / 10, member 1's by (2 - h) / 10
+        last = w.dynamics.net.layers[-1]
+        last.weight.mul_(0.01)
+        bias = torch.zeros(2, 3, w.dynamics.out_per_head)
+        for h in range(3):
+            bias[0, h, :OBS], bias[1, h, :OBS] = h / 10, (2 - h) / 10
+        last.bias.copy_(bias.reshape(2, 1, -1).expand_as(last.bias))
+    episodes = collect_random_episodes("pendulum", "train", {"mass": 1.0, "length": 1.0}, 1, 12, 0)
+    ts = TransitionSet.from_episodes([episodes], K)
+    context = w.online_context(ts.observations, ts.histories, ts.log_factors)  # (N, E, d)
+    heads = context[..., -3:].argmax(-1)
+    assert (heads[:, 0] != heads[:, 1]).any()  # the members' heads differ somewhere
+    rollout = ModelRollout(w.dynamics, lambda s, a, s_next: s_next[..., 0], 4)
+    n, p = 5, 2
+    member_rows = rollout._member_contexts(context[:n], n, p)  # (E, N * P * R/E, d)
+    for m in range(2):
+        assert torch.equal(member_rows[m].reshape(n, -1, context.shape[-1]),
+                           context[:n, m, None].expand(n, p * 2, -1))
+    rows = prediction_errors(w, [episodes], [1], K, torch.ones(OBS))
+    with torch.no_grad():  # each member stepped with its own context, alone
+        def member_step(m):
+            return w.dynamics.predict_next(ts.observations[None].expand(2, -1, -1),
+                                           ts.actions[None].expand(2, -1, -1),
+                                           context[None, :, m].expand(2, -1, -1))[m]
+        step = (member_step(0) + member_step(1)) / 2
+        shared = w.dynamics.predict_next(ts.observations[None].expand(2, -1, -1),
+                                         ts.actions[None].expand(2, -1, -1), context[None, :, 0].expand(2, -1, -1))
+    assert rows[0]["mse"] == pytest.approx(float(((step - ts.next_observations) ** 2).mean()), rel=1e-5)
+    shared = shared.mean(0)  # member 0's context for both: another error
+    assert rows[0]["mse"] != pytest.approx(float(((shared - ts.next_observations) ** 2).mean()), rel=1e-3)
 
 
 # --- options and training through the loop --------------------------------------------

@@ -50,6 +50,7 @@ def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int],
     for data in files:
         ts = TransitionSet.from_episodes([data], history_length)
         z = world.online_context(ts.observations, ts.histories, ts.log_factors)
+        contexts = expand(z) if z.dim() == 2 else z.transpose(0, 1)  # (N, E, d): one per member
         state = ts.observations
         errors = {}
         for h in range(1, max(horizons) + 1):
@@ -58,7 +59,7 @@ def prediction_errors(world, files: Sequence[Episodes], horizons: Sequence[int],
             valid = index < len(ts)
             index = index.clamp(max=len(ts) - 1)
             valid &= ts.trajectory[index] == ts.trajectory
-            state = world.dynamics.predict_next(expand(state), expand(ts.actions[index]), expand(z)).mean(0)
+            state = world.dynamics.predict_next(expand(state), expand(ts.actions[index]), contexts).mean(0)
             if h in horizons:
                 error = (state - ts.next_observations[index])[valid]
                 errors[h] = (float((error**2).mean()), float(((error / scale) ** 2).mean()), int(valid.sum()))

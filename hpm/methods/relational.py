@@ -33,12 +33,15 @@ def euclidean_distance(contexts: torch.Tensor) -> torch.Tensor:
     return torch.cdist(contexts, contexts, p=2)
 
 
-def similarity(distance: torch.Tensor, beta: float) -> torch.Tensor:
+def similarity(distance: torch.Tensor, beta: float, over_all_pairs: bool = False) -> torch.Tensor:
     """w = exp(-d / beta), with d first divided by its standard deviation over the distinct
-    pairs (as RIA does), so that one beta serves measures on different scales. Not trained
-    through (a target weight, as in RIA)."""
+    pairs, so that one beta serves measures on different scales. Not trained through (a target
+    weight, as in RIA). over_all_pairs: RIA's code's scale instead, the population std over the
+    whole M x M matrix, the diagonal's zeros included, + 1e-6 (docs/upstream.md, "Models")."""
     distance = distance.detach()
     m = len(distance)
+    if over_all_pairs:
+        return torch.exp(-distance / (distance.std(correction=0) + 1e-6) / beta)
     if m > 1:
         off_diagonal = distance[~torch.eye(m, dtype=torch.bool, device=distance.device)]
         scale = off_diagonal.std() if m > 2 else off_diagonal.mean()
@@ -96,3 +99,4 @@ def intervention_inputs(batch, count: int) -> tuple[torch.Tensor, torch.Tensor, 
     obs = batch.obs.flatten(0, 2)
     index = torch.linspace(0, len(obs) - 1, min(count, len(obs))).round().long()
     return obs[index], batch.actions.flatten(0, 2)[index], batch.next_obs.flatten(0, 2)[index]
+

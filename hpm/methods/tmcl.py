@@ -55,7 +55,9 @@ class TMCL(EncoderMethod):
         return {"total": prediction, "prediction": prediction}
 
     def online_context(self, world, obs, raw_histories, log_factors):
-        """[z, one-hot of the head with the lowest error on the history's transitions]."""
+        """[z, one-hot of the head with the lowest error on the history's transitions]: (N, d),
+        one head for every member by the summed loss; with `head_choice: upstream`, (N, E, d),
+        each member's own head by its expected squared error in raw deltas (docs/methods.md)."""
         dynamics = world.dynamics
         z = self.encoder(world.normalize_history(raw_histories))
         n, k, _ = raw_histories.shape
@@ -66,11 +68,30 @@ class TMCL(EncoderMethod):
         members = dynamics.ensemble_size
         def rows(x):
             return x.reshape(1, n * k, x.shape[-1]).expand(members, -1, -1)
+        z_rows = rows(z[:, None].expand(n, k, z.shape[-1]))
+        if self.options["head_choice"] == "upstream":
+            errors = self.member_head_errors(dynamics, rows(states), rows(actions), rows(deltas), z_rows)
+            errors = (errors.reshape(members, n, k, -1) * valid[..., None]).sum(2)  # (E, N, heads)
+            head = F.one_hot(errors.argmin(-1), self.prediction_heads).to(z.dtype).transpose(0, 1)
+            return torch.cat([z[:, None].expand(n, members, z.shape[-1]), head], dim=-1)
         losses = self.head_losses(dynamics, rows(states), rows(actions), rows(states + deltas),
-                                  rows(z[:, None].expand(n, k, z.shape[-1]))).mean(0)  # (N * K, heads)
+                                  z_rows).mean(0)  # (N * K, heads)
         errors = (losses.reshape(n, k, -1) * valid[..., None]).sum(1)
         head = F.one_hot(errors.argmin(-1), self.prediction_heads).to(z.dtype)
         return torch.cat([z, head], dim=-1)
+
+    @staticmethod
+    def member_head_errors(dynamics, obs, actions, deltas, z) -> torch.Tensor:
+        """T-MCL's code's head score (`select_best_head`, docs/upstream.md "Models"), per member
+        and head (E, B, heads): the squared error of a sampled raw-delta prediction, averaged
+        over state dims. Its expectation over the sample is taken here, (mu - delta)^2 + sigma^2
+        in raw units, so that the choice does not depend on a draw."""
+        mean, logvar = dynamics.head_outputs(obs, actions, z)  # (E, B, heads, obs_dim), normalised
+        normalizer = dynamics.delta_normalizer
+        errors = (normalizer.denormalize(mean) - deltas[..., None, :]) ** 2
+        if logvar is not None:
+            errors = errors + torch.exp(logvar) * normalizer.std ** 2
+        return errors.mean(-1)
 
     def embedding(self, world, obs, raw_histories, log_factors):
         return self.encoder(world.normalize_history(raw_histories))

@@ -28,7 +28,8 @@ def env_slices(n: int, rows_per_env: int, max_rows: int) -> list[slice]:
 class ModelRollout:
     """Propagate particles through a learned ensemble; particle r uses member r mod E.
 
-    `context` (N, context_dim) is fixed over the horizon, computed from each env's history.
+    `context` (N, context_dim) is fixed over the horizon, computed from each env's history;
+    (N, E, context_dim) gives each member its own (T-MCL's per-member head).
     Env i's sampling noise comes from generators[i], so its returns do not depend on which
     other envs are planned with it. `rows_per_pass` (0: all at once) bounds the rows of one
     forward pass by splitting the envs into groups: on a CPU, activations that fit in cache
@@ -50,6 +51,14 @@ class ModelRollout:
         e = self.dynamics.ensemble_size
         return x.reshape(n, p, r // e, e, d).permute(3, 0, 1, 2, 4).reshape(e, n * p * (r // e), d)
 
+    def _member_contexts(self, context: torch.Tensor, n: int, p: int) -> torch.Tensor:
+        r, d = self.particles, context.shape[-1]
+        if context.dim() == 2:
+            return self._to_members(context[:, None, None, :].expand(n, p, r, d))
+        e = self.dynamics.ensemble_size  # (N, E, d): particle r takes member r % E's context
+        per_member = context[:, None, None].expand(n, p, r // e, e, d).reshape(n, p, r, d)
+        return self._to_members(per_member)
+
     def _from_members(self, x: torch.Tensor, n: int, p: int) -> torch.Tensor:
         e, _, d = x.shape
         return x.reshape(e, n, p, self.particles // e, d).permute(1, 2, 3, 0, 4).reshape(n, p, self.particles, d)
@@ -70,7 +79,7 @@ class ModelRollout:
         r, obs_dim = self.particles, obs.shape[-1]
         # Rearranged into member layout once; the horizon loop then runs without copies.
         state = self._to_members(obs[:, None, None, :].expand(n, p, r, obs_dim))
-        z = self._to_members(context[:, None, None, :].expand(n, p, r, context.shape[-1]))
+        z = self._member_contexts(context, n, p)
         plans = self._to_members(actions[:, :, None].expand(n, p, r, horizon, act_dim).reshape(n, p, r, -1))
         plans = plans.reshape(plans.shape[0], plans.shape[1], horizon, act_dim)
         total = torch.zeros(state.shape[:2], dtype=obs.dtype, device=obs.device)
