@@ -455,25 +455,22 @@ def test_the_figure5_pendulum_8_seeds_slice_extends_figure5_to_the_hpm_ria_slice
                                                       for method in ("hpm", "true_dynamics") for seed in range(8)])
 
 
-def test_the_figure4_pendulum_upstream_forms_slice_puts_the_baselines_code_forms_beside_the_hpm_ria_slice(repo):
+def test_the_figure4_pendulum_upstream_forms_slice_puts_the_baselines_code_forms_beside_the_pendulum_baselines_slice(repo):
     """RIA with pairwise_terms: upstream and T-MCL with head_choice: upstream at seeds 0-2, each
-    differing from the preset's entry in that option alone, beside the hpm-ria slice's very HPM,
-    RIA and true_dynamics runs (the same configs) and T-MCL, whose three
-    seeds are the pendulum-baselines slice's."""
+    differing from the preset's entry in that option alone, beside the pendulum-baselines slice's
+    very HPM, T-MCL and true_dynamics runs (the same configs; its RIA is the default form's)."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-pendulum-upstream-forms/slice.yaml")
-    methods = ("hpm", "ria", "ria_upstream", "tmcl", "tmcl_upstream", "true_dynamics")
+    methods = ("hpm", "ria_upstream", "tmcl", "tmcl_upstream", "true_dynamics")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(3)]
     for variant, (base, option, value) in {"ria_upstream": ("ria", "pairwise_terms", "upstream"),
                                            "tmcl_upstream": ("tmcl", "head_choice", "upstream")}.items():
         options = pipeline.train_spec(config, "pendulum", variant, 0)["method_options"]
         assert options == {**pipeline.train_spec(config, "pendulum", base, 0)["method_options"], option: value}
-    hpm_ria = _figure4(repo, "runs/figure4-pendulum-hpm-ria/slice.yaml")
-    shared = [("pendulum", method, seed) for method in ("hpm", "ria", "true_dynamics") for seed in range(3)]
-    _assert_same_train_fingerprints(config, hpm_ria, shared)
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
-    _assert_same_train_fingerprints(config, baselines, [("pendulum", "tmcl", seed) for seed in (0, 1, 2)])
+    shared = [("pendulum", method, seed) for method in ("hpm", "tmcl", "true_dynamics") for seed in range(3)]
+    _assert_same_train_fingerprints(config, baselines, shared)
 
 
 def test_the_figure4_ant_paper_model_slice_runs_vanilla_and_true_dynamics_on_ant_at_the_presets_model(repo):
