@@ -455,7 +455,7 @@ def test_the_figure5_pendulum_8_seeds_slice_extends_figure5_to_the_hpm_ria_slice
                                                       for method in ("hpm", "true_dynamics") for seed in range(8)])
 
 
-def test_the_figure4_pendulum_upstream_forms_slice_puts_the_baselines_code_forms_beside_the_pendulum_baselines_slice(repo):
+def test_the_figure4_pendulum_upstream_forms_slice_puts_the_code_forms_beside_the_pendulum_baselines_slice(repo):
     """RIA with pairwise_terms: upstream and T-MCL with head_choice: upstream at seeds 0-2, each
     differing from the preset's entry in that option alone, beside the pendulum-baselines slice's
     very HPM, T-MCL and true_dynamics runs (the same configs; its RIA is the default form's)."""

@@ -16,7 +16,8 @@
 # preset's 3 x 128 model, runs/figure4/slice.yaml (halfcheetah), runs/figure4-ant/slice.yaml
 # (ant), runs/figure4-pendulum/slice.yaml (pendulum), runs/figure4-pendulum-baselines/slice.yaml
 # (pendulum, every method, 5 fits), runs/figure4-pendulum-hpm-ria/slice.yaml (pendulum, HPM and
-# RIA at 8 seeds, 5 fits), runs/figure5-pendulum/slice.yaml (pendulum, Figure 5's HPM variants,
+# RIA at 8 seeds, 5 fits), runs/figure4-pendulum-upstream-forms/slice.yaml (pendulum, RIA and
+# T-MCL in their code's forms, 5 fits), runs/figure5-pendulum/slice.yaml (pendulum, Figure 5's HPM variants,
 # 5 fits), runs/figure5-pendulum-8-seeds/slice.yaml (pendulum, Figure 5's variants at 8 seeds)
 # and runs/figure4-rounds/slice.yaml (halfcheetah with 23 rounds), each in its own directory:
 #   snakemake -j2 all --directory runs/figure4 --configfile workflow/presets/figure4.yaml runs/figure4/slice.yaml
