@@ -99,4 +99,3 @@ def intervention_inputs(batch, count: int) -> tuple[torch.Tensor, torch.Tensor, 
     obs = batch.obs.flatten(0, 2)
     index = torch.linspace(0, len(obs) - 1, min(count, len(obs))).round().long()
     return obs[index], batch.actions.flatten(0, 2)[index], batch.next_obs.flatten(0, 2)[index]
-

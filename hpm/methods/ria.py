@@ -38,38 +38,33 @@ class RIA(CaDM):
         terms = self.prediction_terms(dynamics, batch, z)
         queries, labels = relation_subset(z, batch.trajectory, self.options["relation_samples"])
         same_trajectory = labels[:, None] == labels[None]
-        if self.options["pairwise_terms"] == "upstream":
-            return self.upstream_loss(dynamics, batch, terms, queries, same_trajectory)
         obs, actions, next_obs = intervention_inputs(batch, self.options["intervention_samples"])
-        distance = (direct_effect_distance(dynamics, obs, actions, queries)
-                    + self.options["backward_weight"] * direct_effect_distance(self.backward_model, next_obs, actions,
-                                                                               queries))
-        not_self = ~torch.eye(len(labels), dtype=torch.bool, device=labels.device)
-        pulled = same_trajectory & not_self
-        intervention = distance[pulled].mean() if pulled.any() else distance.sum() * 0
-        weights = similarity(distance, self.options["tau"])
-        relation = relational_loss(self.relation_head(queries, queries), same_trajectory, weights, not_self)
+        forward = direct_effect_distance(dynamics, obs, actions, queries)
+        backward = direct_effect_distance(self.backward_model, next_obs, actions, queries)
+        distance = forward + self.options["backward_weight"] * backward
+        if self.options["pairwise_terms"] == "upstream":
+            intervention, relation = self.upstream_pairwise_terms(dynamics.ensemble_size, distance, forward, backward,
+                                                                  queries, same_trajectory)
+        else:
+            not_self = ~torch.eye(len(labels), dtype=torch.bool, device=labels.device)
+            pulled = same_trajectory & not_self
+            intervention = distance[pulled].mean() if pulled.any() else distance.sum() * 0
+            weights = similarity(distance, self.options["tau"])
+            relation = relational_loss(self.relation_head(queries, queries), same_trajectory, weights, not_self)
         total = (terms["total"] + self.options["relation_weight"] * relation
                  + self.options["intervention_weight"] * intervention)
         return {**terms, "total": total, "relation": relation, "intervention": intervention}
 
-    def upstream_loss(self, dynamics, batch: Batch, terms: dict, queries: torch.Tensor,
-                      same_trajectory: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The pairwise terms scaled as in RIA's code (`ria/dynamics/ria.py` of CR-Gjx/RIA;
-        docs/upstream.md, "Models"): the intervention loss is, per member, the mean over all
-        M x M pairs (itself included) of d times the same-trajectory mask, summed over the
-        members; w comes from (d_fwd + d_bwd) / 2 over its std on the whole matrix; the
+    def upstream_pairwise_terms(self, members: int, distance, forward, backward, queries,
+                                same_trajectory) -> tuple[torch.Tensor, torch.Tensor]:
+        """The intervention and relational losses scaled as in RIA's code (`ria/dynamics/ria.py`
+        of CR-Gjx/RIA; docs/upstream.md, "Models"): the intervention loss is, per member, the
+        mean over all M x M pairs (itself included) of d times the same-trajectory mask, summed
+        over the members; w comes from (d_fwd + d_bwd) / 2 over its std on the whole matrix; the
         relational loss is the mean over all pairs, summed over the members. One d averaged over
         the members stands for the per-member ones (the means are linear in it; w and its std
         are not)."""
-        obs, actions, next_obs = intervention_inputs(batch, self.options["intervention_samples"])
-        forward = direct_effect_distance(dynamics, obs, actions, queries)
-        backward = direct_effect_distance(self.backward_model, next_obs, actions, queries)
-        members = dynamics.ensemble_size
-        mask = same_trajectory.to(forward.dtype)
-        intervention = members * ((forward + self.options["backward_weight"] * backward) * mask).mean()
+        intervention = members * (distance * same_trajectory.to(distance.dtype)).mean()
         weights = similarity((forward + backward) / 2, self.options["tau"], over_all_pairs=True)
         relation = members * relational_loss(self.relation_head(queries, queries), same_trajectory, weights)
-        total = (terms["total"] + self.options["relation_weight"] * relation
-                 + self.options["intervention_weight"] * intervention)
-        return {**terms, "total": total, "relation": relation, "intervention": intervention}
+        return intervention, relation

@@ -52,12 +52,11 @@ class ModelRollout:
         return x.reshape(n, p, r // e, e, d).permute(3, 0, 1, 2, 4).reshape(e, n * p * (r // e), d)
 
     def _member_contexts(self, context: torch.Tensor, n: int, p: int) -> torch.Tensor:
-        r, d = self.particles, context.shape[-1]
-        if context.dim() == 2:
-            return self._to_members(context[:, None, None, :].expand(n, p, r, d))
-        e = self.dynamics.ensemble_size  # (N, E, d): particle r takes member r % E's context
-        per_member = context[:, None, None].expand(n, p, r // e, e, d).reshape(n, p, r, d)
-        return self._to_members(per_member)
+        """(N, d) or (N, E, d) in member layout: particle r takes member r % E's context."""
+        e, d = self.dynamics.ensemble_size, context.shape[-1]
+        per_member = context if context.dim() == 3 else context[:, None].expand(n, e, d)
+        return self._to_members(per_member[:, None, None].expand(n, p, self.particles // e, e, d)
+                                .reshape(n, p, self.particles, d))
 
     def _from_members(self, x: torch.Tensor, n: int, p: int) -> torch.Tensor:
         e, _, d = x.shape
