@@ -2,19 +2,21 @@
 product computed transposed would give.
 
     python benchmarks/narrow_products.py [--envs pendulum halfcheetah] [--rows 240 2048] \
-        [--hidden 200] [--threads 1] [--step-rounds 8]
+        [--hidden 200] [--layers 4] [--members 5] [--threads 1] [--step-rounds 8]
 
 The output layer of the dynamics model maps the last hidden layer to 2 x obs_dim columns (the
 probabilistic heads: 6 for pendulum, 36 for halfcheetah). Per env and per rows per ensemble
 member (240: a fit step's batch; 2,048: RIA's direct effect; the planner's passes are larger),
 the layer's forward product bmm(x, W) and its weight gradient bmm(x^T, g), as the fit computes
 them (hpm.models.networks.EnsembleLinear and autograd's bmm backward), beside the same products
-computed transposed, bmm(W^T, x^T)^T and bmm(g^T, x)^T: time (the fastest of 5 averages of 100 calls), GFLOP/s,
-and whether the transposed form gives the same bytes (MKL picks its kernel by the shape, and
-kernels sum in different orders). Then one fit step of vanilla at the paper's model on `--envs`'
-first env (pendulum by default), with the output layer computed as the fit does and
-transposed, their rounds interleaved: what the product's difference comes to in a step.
-The float32 2048^2 matmul of the same run is the reference (planner_throughput.matmul_rate).
+computed transposed, bmm(W^T, x^T)^T and bmm(g^T, x)^T: time (the fastest of 5 averages of 100
+calls), GFLOP/s, and whether the transposed form gives the same bytes (MKL picks its kernel by
+the shape, and kernels sum in different orders). Everything runs in BLAS (hpm.matmul's `blas`,
+whatever this CPU's default): the products are torch's bmm, and the fit step takes them only in
+BLAS. Then one fit step of vanilla at the paper's model on `--envs`' first env (pendulum by
+default), with the output layer computed as the fit does and transposed, their rounds
+interleaved: what the product's difference comes to in a step. The float32 2048^2 matmul of the
+same run is the reference (planner_throughput.matmul_rate).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from model_layers import seconds_per_call  # beside this script
 from planner_throughput import cpu_model, matmul_rate
 
 from hpm import envs, pipeline
+from hpm import matmul as hpm_matmul
 from hpm.config import DEFAULT_CONFIG, load_config
 from hpm.data.transitions import TransitionSet
 from hpm.interaction import collect_random_episodes
@@ -41,6 +44,10 @@ def output_width(env: str) -> int:
     return 2 * envs.make(env, dict.fromkeys(cls.parameters, 1.0)).observation_space.shape[0]
 
 
+def same_bytes(a: torch.Tensor, b: torch.Tensor) -> bool:
+    return torch.equal(a.contiguous().view(torch.int32), b.contiguous().view(torch.int32))
+
+
 def products(members: int, rows: int, hidden: int, width: int) -> dict[str, tuple[float, float, bool]]:
     """Seconds of the plain and the transposed form of the output layer's forward product and
     weight gradient, and whether the two give the same bytes."""
@@ -50,7 +57,7 @@ def products(members: int, rows: int, hidden: int, width: int) -> dict[str, tupl
     grad = torch.randn(members, rows, width, generator=generator)
     forms = {"forward": (lambda: torch.bmm(x, weight), lambda: torch.bmm(weight.mT, x.mT).mT),
              "weight grad": (lambda: torch.bmm(x.mT, grad), lambda: torch.bmm(grad.mT, x).mT)}
-    return {name: (seconds_per_call(plain, 100), seconds_per_call(transposed, 100), torch.equal(plain(), transposed()))
+    return {name: (seconds_per_call(plain, 100), seconds_per_call(transposed, 100), same_bytes(plain(), transposed()))
             for name, (plain, transposed) in forms.items()}
 
 
@@ -102,8 +109,10 @@ def main() -> None:
     parser.add_argument("--step-rounds", type=int, default=8, help="timed epochs per form; 0 skips the step")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
+    hpm_matmul.set_backend("blas")  # the fit's ensemble layers as torch's bmm (EnsembleLinear.forward)
     reference = matmul_rate(2048, dtype=torch.float32, kernel="torch")
-    print(f"cpu: {cpu_model()}; threads {args.threads}; float32 matmul 2048^2: {reference / 1e9:.1f} GFLOP/s")
+    print(f"cpu: {cpu_model()}; threads {args.threads}; ensemble layers in BLAS (set here); "
+          f"float32 matmul 2048^2: {reference / 1e9:.1f} GFLOP/s")
     print(f"{'env':>12} {'columns':>7} {'rows':>5} {'product':>12} {'own us':>7} {'GFLOP/s':>8} "
           f"{'transposed us':>14} {'GFLOP/s':>8} {'same bytes':>10}")
     for env in args.envs:
@@ -115,9 +124,11 @@ def main() -> None:
                       f"{transposed * 1e6:>14.0f} {flops / transposed / 1e9:>8.1f} {str(same):>10}")
     if args.step_rounds:
         seconds = step_seconds(args.envs[0], args.hidden, args.layers, args.step_rounds)
-        print(f"vanilla fit step, {args.envs[0]}, {args.layers} x {args.hidden}, fastest of {args.step_rounds} "
-              f"epochs each, interleaved: own {seconds['own'] * 1e3:.2f} ms, output layer transposed "
-              f"{seconds['transposed'] * 1e3:.2f} ms ({1 - seconds['transposed'] / seconds['own']:.1%} less)")
+        change = seconds["transposed"] / seconds["own"] - 1
+        print(f"vanilla fit step (an epoch's time over its steps), {args.envs[0]}, {args.layers} x {args.hidden}, "
+              f"fastest of {args.step_rounds} epochs each, interleaved: own {seconds['own'] * 1e3:.2f} ms, output "
+              f"layer transposed {seconds['transposed'] * 1e3:.2f} ms ({abs(change):.1%} "
+              f"{'slower' if change > 0 else 'faster'})")
 
 
 if __name__ == "__main__":
