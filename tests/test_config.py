@@ -457,20 +457,20 @@ def test_the_figure5_pendulum_8_seeds_slice_extends_figure5_to_the_hpm_ria_slice
 
 def test_the_figure4_pendulum_upstream_forms_slice_puts_the_code_forms_beside_the_pendulum_baselines_slice(repo):
     """RIA with pairwise_terms: upstream and T-MCL with head_choice: upstream at seeds 0-4, each
-    differing from the preset's entry in that option alone, beside HPM, T-MCL and true_dynamics,
-    whose seeds 0-2 are the pendulum-baselines slice's very runs (the same configs; its RIA is the
+    differing from the preset's entry in that option alone, beside CaDM, HPM, T-MCL and
+    true_dynamics, whose seeds 0-2 are the pendulum-baselines slice's very runs (the same configs; its RIA is the
     default form's)."""
     from hpm import pipeline
 
     config = _figure4(repo, "runs/figure4-pendulum-upstream-forms/slice.yaml")
-    methods = ("hpm", "ria_upstream", "tmcl", "tmcl_upstream", "true_dynamics")
+    methods = ("cadm", "hpm", "ria_upstream", "tmcl", "tmcl_upstream", "true_dynamics")
     assert sorted(pipeline.runs(config)) == [("pendulum", method, seed) for method in methods for seed in range(5)]
     for variant, (base, option, value) in {"ria_upstream": ("ria", "pairwise_terms", "upstream"),
                                            "tmcl_upstream": ("tmcl", "head_choice", "upstream")}.items():
         options = pipeline.train_spec(config, "pendulum", variant, 0)["method_options"]
         assert options == {**pipeline.train_spec(config, "pendulum", base, 0)["method_options"], option: value}
     baselines = _figure4(repo, "runs/figure4-pendulum-baselines/slice.yaml")
-    shared = [("pendulum", method, seed) for method in ("hpm", "tmcl", "true_dynamics") for seed in range(3)]
+    shared = [("pendulum", method, seed) for method in ("cadm", "hpm", "tmcl", "true_dynamics") for seed in range(3)]
     _assert_same_train_fingerprints(config, baselines, shared)
 
 
