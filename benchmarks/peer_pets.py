@@ -138,11 +138,15 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
     act_dim = env.action_space.shape[0]
     reward = envs.env_class(env_name).planning_reward
     batch = args.episode_length * args.episodes_per_iteration
+    initial_steps = args.random_episodes * args.episode_length
     cfg = omegaconf.OmegaConf.create({
         "seed": seed, "device": "cpu", "debug_mode": False,
         "algorithm": {
             "name": "pets", "normalize": True, "normalize_double_precision": True, "target_is_delta": True,
-            "initial_exploration_steps": args.random_episodes * args.episode_length, "freq_train_model": batch,
+            "initial_exploration_steps": initial_steps, "freq_train_model": batch,
+            # mbrl-lib's replay buffer holds `num_steps` by default, the random steps not counted: it
+            # would overwrite the oldest data in the last rounds, where ours keeps all of it.
+            "dataset_size": initial_steps + args.iterations * batch,
             "learned_rewards": False, "num_particles": args.particles,
             "agent": {
                 "_target_": "mbrl.planning.TrajectoryOptimizerAgent", "_recursive_": False,
