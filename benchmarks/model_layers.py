@@ -68,7 +68,7 @@ def main() -> None:
     torch.manual_seed(0)
     config = pipeline.dynamics_config(load_config(DEFAULT_CONFIG))  # the paper's 4 x 200 swish x 5
     cls = envs.env_class(args.env)
-    env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
+    env = envs.make(args.env, envs.unit_setting(args.env))
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), HISTORY_LENGTH), "context",
                        {"context_dim": CONTEXT_DIM}, config)

@@ -40,8 +40,7 @@ from hpm.training import loop
 
 
 def output_width(env: str) -> int:
-    cls = envs.env_class(env)
-    return 2 * envs.make(env, dict.fromkeys(cls.parameters, 1.0)).observation_space.shape[0]
+    return 2 * envs.make(env, envs.unit_setting(env)).observation_space.shape[0]
 
 
 def same_bytes(a: torch.Tensor, b: torch.Tensor) -> bool:

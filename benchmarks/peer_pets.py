@@ -45,15 +45,11 @@ from hpm.training import loop
 BATCH = 256  # transitions per member and step, as config.yaml's training.batch_size
 
 
-def unit_setting(env: str) -> dict[str, float]:
-    return {name: 1.0 for name in envs.env_class(env).parameters}
-
-
 def our_config(env: str, seed: int, args):
     """The training run of this project's side: vanilla in the unit setting."""
     paper = load_config(DEFAULT_CONFIG)
     return pipeline.train_config(
-        paper, env, "vanilla", seed, episode_length=args.episode_length, train_settings=[unit_setting(env)],
+        paper, env, "vanilla", seed, episode_length=args.episode_length, train_settings=[envs.unit_setting(env)],
         iterations=args.iterations + 1, epochs=args.epochs, episodes_per_iteration=args.episodes_per_iteration,
         batch_size=BATCH, planner=planner_of(args, paper), particles=args.particles,
         dynamics=pipeline.dynamics_config(paper, hidden=args.hidden, layers=args.layers))
@@ -82,7 +78,7 @@ class ReplayedResets(gymnasium.Wrapper):
 def ours(env: str, seed: int, args) -> list[float]:
     """This project's vanilla in the unit setting: hpm.training.loop.train, as the train stage runs it."""
     config = our_config(env, seed, args)
-    initial = [collect_random_episodes(env, "train", unit_setting(env), args.random_episodes, args.episode_length,
+    initial = [collect_random_episodes(env, "train", envs.unit_setting(env), args.random_episodes, args.episode_length,
                                        seed)]
     with run_directory(args, env, "ours", seed) as run_dir:
         loop.train(config, initial, run_dir, threads=args.threads)
@@ -130,7 +126,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
     import mbrl.algorithms.pets
     import omegaconf
 
-    env = envs.make(env_name, unit_setting(env_name), episode_length=args.episode_length)
+    env = envs.make(env_name, envs.unit_setting(env_name), episode_length=args.episode_length)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     if args.same_initial_states:  # the random episode from the run's seed, then our rounds' states
@@ -138,7 +134,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
     act_dim = env.action_space.shape[0]
     reward = envs.env_class(env_name).planning_reward
     batch = args.episode_length * args.episodes_per_iteration
-    initial_steps = args.random_episodes * args.episode_length
+    initial_steps, mpc_steps = args.random_episodes * args.episode_length, args.iterations * batch
     cfg = omegaconf.OmegaConf.create({
         "seed": seed, "device": "cpu", "debug_mode": False,
         "algorithm": {
@@ -146,7 +142,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
             "initial_exploration_steps": initial_steps, "freq_train_model": batch,
             # mbrl-lib's replay buffer holds `num_steps` by default, the random steps not counted: it
             # would overwrite the oldest data in the last rounds, where ours keeps all of it.
-            "dataset_size": initial_steps + args.iterations * batch,
+            "dataset_size": initial_steps + mpc_steps,
             "learned_rewards": False, "num_particles": args.particles,
             "agent": {
                 "_target_": "mbrl.planning.TrajectoryOptimizerAgent", "_recursive_": False,
@@ -157,7 +153,7 @@ def theirs(env_name: str, seed: int, args) -> list[float]:
         },
         "dynamics_model": mbrl_model_config(args),
         "overrides": {
-            "trial_length": args.episode_length, "num_steps": args.iterations * batch, "model_lr": 1e-3,
+            "trial_length": args.episode_length, "num_steps": mpc_steps, "model_lr": 1e-3,
             "model_wd": 0.0, "model_batch_size": BATCH, "validation_ratio": 0.0, "freq_train_model": batch,
             "num_epochs_train_model": args.epochs, "patience": args.epochs, "planning_horizon": args.horizon,
             "learned_rewards": False,

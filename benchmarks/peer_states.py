@@ -25,7 +25,7 @@ import argparse
 import numpy as np
 import torch
 from learning_diagnostics import add_model_and_planner_arguments, planner_of  # beside this script
-from peer_pets import mbrl_cem_config, our_config, unit_setting
+from peer_pets import mbrl_cem_config, our_config
 
 from hpm import envs
 from hpm.config import DEFAULT_CONFIG, load_config
@@ -139,7 +139,7 @@ def main() -> None:
         parser.error("--planner mbrl-lib plans in the noiseless true dynamics: drop --rollout-noise")
     torch.set_num_threads(args.threads)
     planner = planner_of(args, load_config(DEFAULT_CONFIG))
-    setting = unit_setting(args.env)
+    setting = envs.unit_setting(args.env)
     probe = make_envs(args.env, [setting], 1)[0]
     act_dim, obs_dim = probe.action_space.shape[0], probe.observation_space.shape[0]
     noise_std = None

@@ -120,7 +120,7 @@ def measure(args, device: torch.device, dtype: torch.dtype) -> None:
     paper = load_config(DEFAULT_CONFIG)
     cem, particles = pipeline.planner_config(paper), 20  # the paper's planner
     cls = envs.env_class(args.env)
-    env = envs.make(args.env, {p: 1.0 for p in cls.parameters})
+    env = envs.make(args.env, envs.unit_setting(args.env))
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     world = WorldModel(Dims(obs_dim, act_dim, len(cls.parameters), 10), "context", {"context_dim": 10},
                        pipeline.dynamics_config(paper))

@@ -13,6 +13,12 @@ def uniform_setting(name, factor):
     return {p: factor for p in envs.parameters(name)}
 
 
+@pytest.mark.parametrize("name", list(envs.ENVS))
+def test_the_unit_setting_gives_every_scale_factor_at_one(name):
+    assert envs.unit_setting(name) == uniform_setting(name, 1.0)
+    assert list(envs.unit_setting(name)) == list(envs.parameters(name))
+
+
 def rollout(env, actions, seed):
     obs, _ = env.reset(seed=seed)
     observations, rewards, next_observations, flags = [], [], [], []

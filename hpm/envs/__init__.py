@@ -34,6 +34,11 @@ def parameters(name: str) -> tuple[str, ...]:
     return env_class(name).parameters
 
 
+def unit_setting(name: str) -> dict[str, float]:
+    """Every scale factor of the env at 1.0: its nominal dynamics."""
+    return dict.fromkeys(parameters(name), 1.0)
+
+
 def make(
     name: str, setting: Mapping[str, float], seed: int | None = None, episode_length: int | None = None
 ) -> PerturbedEnv:
@@ -48,4 +53,5 @@ def reward(name: str, obs, action, next_obs) -> torch.Tensor:
     return env_class(name).reward(obs, action, next_obs)
 
 
-__all__ = ["ENVS", "ENV_NAMES", "PerturbedEnv", "SettingError", "env_class", "make", "parameters", "reward"]
+__all__ = ["ENVS", "ENV_NAMES", "PerturbedEnv", "SettingError", "env_class", "make", "parameters", "reward",
+           "unit_setting"]
